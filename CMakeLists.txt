@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.16)
+
+project(pggpm
+  VERSION 0.1.0
+  DESCRIPTION "Policy Gradient with Gaussian Process Modelling: sparse online GP models + DDPG in C++17"
+  LANGUAGES CXX)
+
+# Tests, apps, benchmarks and install rules are on only when pggpm is the top-level
+# project; as a subproject it adds nothing but its targets and sets no global flags.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(PGGPM_IS_TOP_LEVEL ON)
+else()
+  set(PGGPM_IS_TOP_LEVEL OFF)
+endif()
+
+option(PGGPM_BUILD_TESTS      "Build the googletest suite"          ${PGGPM_IS_TOP_LEVEL})
+option(PGGPM_BUILD_APPS       "Build the command-line apps"         ${PGGPM_IS_TOP_LEVEL})
+option(PGGPM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PGGPM_IS_TOP_LEVEL})
+option(PGGPM_INSTALL          "Generate the install rules"          ${PGGPM_IS_TOP_LEVEL})
+option(PGGPM_BUILD_BOX2D      "Build the Box2D environments (needs libbox2d-dev)" OFF)
+option(PGGPM_NATIVE           "Compile our own targets with -march=native" ${PGGPM_IS_TOP_LEVEL})
+option(PGGPM_WERROR           "Warnings are errors in our own targets" ${PGGPM_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---------------------------------------------------------------------------------------
+# The library: header-only, INTERFACE, the same name in-tree and installed.
+add_library(pggpm INTERFACE)
+add_library(pggpm::pggpm ALIAS pggpm)
+target_compile_features(pggpm INTERFACE cxx_std_17)
+target_include_directories(pggpm INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pggpm INTERFACE Eigen3::Eigen)
+
+# ---------------------------------------------------------------------------------------
+# Flags for our own executables only (never attached to the exported target).
+add_library(pggpm_build_flags INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(pggpm_build_flags INTERFACE -Wall -Wextra -Wpedantic)
+  if(PGGPM_WERROR)
+    target_compile_options(pggpm_build_flags INTERFACE -Werror)
+  endif()
+  if(PGGPM_NATIVE)
+    target_compile_options(pggpm_build_flags INTERFACE -march=native)
+  endif()
+endif()
+
+if(PGGPM_BUILD_BOX2D)
+  add_subdirectory(src)
+endif()
+
+if(PGGPM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PGGPM_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(PGGPM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---------------------------------------------------------------------------------------
+if(PGGPM_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/pggpm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS pggpm EXPORT pggpmTargets)
+  install(EXPORT pggpmTargets NAMESPACE pggpm::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+  configure_package_config_file(cmake/pggpmConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pggpmConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+endif()

@@ -1,0 +1,1 @@
+pggpm_add_test(test_core_assert test_assert.cpp)

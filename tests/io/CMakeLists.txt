@@ -1,0 +1,1 @@
+pggpm_add_test(test_io_binary test_binary.cpp)
