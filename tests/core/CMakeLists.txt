@@ -1,1 +1,2 @@
 pggpm_add_test(test_core_assert test_assert.cpp)
+pggpm_add_test(test_core_rng test_rng.cpp)
