@@ -17,7 +17,6 @@ option(PGGPM_BUILD_TESTS      "Build the googletest suite"          ${PGGPM_IS_T
 option(PGGPM_BUILD_APPS       "Build the command-line apps"         ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_INSTALL          "Generate the install rules"          ${PGGPM_IS_TOP_LEVEL})
-option(PGGPM_BUILD_BOX2D      "Build the Box2D environments (needs libbox2d-dev)" OFF)
 option(PGGPM_NATIVE           "Compile our own targets with -march=native" ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_WERROR           "Warnings are errors in our own targets" ${PGGPM_IS_TOP_LEVEL})
 
@@ -47,9 +46,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endif()
 endif()
 
-if(PGGPM_BUILD_BOX2D)
-  add_subdirectory(src)
-endif()
+# Compiled parts (the Box2D LunarLander environment) will live in src/ as their own
+# target, pggpm::box2d_envs, linking box2d; the core stays header-only.
 
 if(PGGPM_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs what pggpm needs on a Debian 12 machine (only what is missing).
+#   tools/setup.sh            C++ toolchain and libraries (build + tests)
+#   tools/setup.sh --python   also a virtualenv in .venv with tools/requirements.txt (plots)
+# As root it runs apt-get itself; otherwise it prints the exact command to run and stops.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(g++ cmake ninja-build pkg-config libeigen3-dev libbox2d-dev googletest libgtest-dev
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev)
+want_python=0
+if [[ "${1:-}" == "--python" ]]; then
+  want_python=1
+  packages+=(python3 python3-venv python3-pip)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+# A python3 outside Debian's (pyenv, conda) that already has venv is fine too.
+if (( want_python )) && command -v python3 >/dev/null && python3 -c 'import venv, ensurepip' 2>/dev/null; then
+  filtered=()
+  for p in "${missing[@]}"; do [[ "$p" == python3* ]] || filtered+=("$p"); done
+  missing=("${filtered[@]+"${filtered[@]}"}")
+fi
+
+if (( ${#missing[@]} )); then
+  cmd="apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends ${missing[*]}"
+  if [[ $(id -u) -eq 0 ]]; then
+    echo "setup: installing ${missing[*]}"
+    bash -c "$cmd"
+  else
+    echo "setup: missing Debian packages: ${missing[*]}" >&2
+    echo "setup: run as root:  sudo bash -c '$cmd'" >&2
+    exit 1
+  fi
+fi
+
+if (( want_python )); then
+  if [[ ! -x .venv/bin/python ]] || ! cmp -s tools/requirements.txt .venv/.requirements.txt; then
+    echo "setup: creating .venv from tools/requirements.txt"
+    python3 -m venv .venv
+    .venv/bin/pip install --quiet --disable-pip-version-check -r tools/requirements.txt
+    cp tools/requirements.txt .venv/.requirements.txt
+  fi
+fi
