@@ -1,0 +1,120 @@
+#pragma once
+// The environment contract: what every pggpm environment provides, so that the
+// algorithms (DDPG, the GP-model rollouts of PGGPM), the apps and the tests can be written
+// once against it. Pendulum (envs/pendulum.hpp) is the first model of it; the Box2D
+// environments and the model-based "imaginary" environment follow the same shape.
+//
+// An environment E is a class with
+//
+//   Dimensions, as compile-time constants:
+//     static constexpr int kObservationDim;     // > 0
+//     static constexpr int kActionDim;          // > 0
+//     static constexpr int kMaxEpisodeSteps;    // the time limit; a step that reaches it
+//                                               // returns truncated = true (0 = none)
+//   Types:
+//     using Observation = Eigen::Matrix<double, kObservationDim, 1>;
+//     using Action      = Eigen::Matrix<double, kActionDim, 1>;
+//   Action bounds (a box; a policy's output is scaled into it):
+//     Action action_low() const;
+//     Action action_high() const;
+//   Episodes:
+//     Observation reset(std::optional<std::uint64_t> seed = std::nullopt, ...options);
+//         Starts an episode. With a seed, the environment's generator is re-seeded first
+//         (gymnasium's reset(seed=...)); without one, it continues its stream, and the
+//         very first unseeded reset is deterministic (each environment documents which
+//         seed it then uses). Environment-specific options come as a trailing struct
+//         `<Env>ResetOptions` with a default.
+//     StepResult<Observation> step(const Action& action);
+//         One transition. Rejects a non-finite action with PGGPM_ENSURE, naming the bad
+//         value, and leaves the state untouched when it does. Allocates nothing.
+//         `terminated` and `truncated` are reported separately (envs/step_result.hpp).
+//     int elapsed_steps() const;                // steps since the last reset
+//   Checkpoints:
+//     void save(io::BinaryWriter& w) const;     // the whole state, including the RNG
+//     void load(io::BinaryReader& r);           // restores it exactly (bit for bit)
+//
+// Fidelity: an environment that ports a reference (gymnasium, at a pinned version) names
+// it in its header and is tested by replaying trajectories recorded from the reference
+// (tools/ writes them into data/reference/). Observations are plain doubles even when the
+// reference's are float32: the values are then rounded to float32 first, so they are
+// exactly the reference's.
+//
+// Environments used for model-based rollouts additionally provide, as static functions
+// that need no environment object:
+//     static double reward(const Observation& obs, const Action& action);
+//         the known reward as a function of the observation before the step and the
+//         action (so imagined transitions can be scored without a learned reward model);
+//     static void project_observation(Eigen::Ref<Observation> obs);
+//         maps an arbitrary (predicted) vector back onto the set of valid observations.
+// `is_model_rollout_environment_v<E>` checks those two.
+//
+// `is_environment_v<E>` checks the signatures above at compile time (C++17 detection,
+// no concepts): write `static_assert(pggpm::envs::is_environment_v<MyEnv>)` next to a new
+// environment.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <type_traits>
+#include <utility>
+
+#include "pggpm/envs/step_result.hpp"
+#include "pggpm/io/binary.hpp"
+
+namespace pggpm::envs {
+namespace detail {
+
+template <class E, class = void>
+struct has_environment_members : std::false_type {};
+
+template <class E>
+struct has_environment_members<
+    E, std::void_t<decltype(E::kObservationDim), decltype(E::kActionDim), decltype(E::kMaxEpisodeSteps),
+                   typename E::Observation, typename E::Action,
+                   decltype(std::declval<const E&>().action_low()), decltype(std::declval<const E&>().action_high()),
+                   decltype(std::declval<E&>().reset()), decltype(std::declval<E&>().reset(std::uint64_t{0})),
+                   decltype(std::declval<E&>().step(std::declval<const typename E::Action&>())),
+                   decltype(std::declval<const E&>().elapsed_steps()),
+                   decltype(std::declval<const E&>().save(std::declval<io::BinaryWriter&>())),
+                   decltype(std::declval<E&>().load(std::declval<io::BinaryReader&>()))>> {
+  using Obs = typename E::Observation;
+  using Act = typename E::Action;
+  static constexpr bool dims_ok = E::kObservationDim > 0 && E::kActionDim > 0 && E::kMaxEpisodeSteps >= 0;
+  static constexpr bool types_ok = std::is_same_v<Obs, Eigen::Matrix<double, E::kObservationDim, 1>> &&
+                                   std::is_same_v<Act, Eigen::Matrix<double, E::kActionDim, 1>>;
+  static constexpr bool signatures_ok =
+      std::is_same_v<decltype(std::declval<const E&>().action_low()), Act> &&
+      std::is_same_v<decltype(std::declval<const E&>().action_high()), Act> &&
+      std::is_same_v<decltype(std::declval<E&>().reset()), Obs> &&
+      std::is_same_v<decltype(std::declval<E&>().reset(std::uint64_t{0})), Obs> &&
+      std::is_same_v<decltype(std::declval<E&>().step(std::declval<const Act&>())), StepResult<Obs>> &&
+      std::is_convertible_v<decltype(std::declval<const E&>().elapsed_steps()), long long>;
+  static constexpr bool value = dims_ok && types_ok && signatures_ok;
+};
+
+template <class E, class = void>
+struct has_model_rollout_members : std::false_type {};
+
+template <class E>
+struct has_model_rollout_members<
+    E, std::void_t<decltype(E::reward(std::declval<const typename E::Observation&>(),
+                                      std::declval<const typename E::Action&>())),
+                   decltype(E::project_observation(std::declval<Eigen::Ref<typename E::Observation>>()))>>
+    : std::bool_constant<std::is_same_v<decltype(E::reward(std::declval<const typename E::Observation&>(),
+                                                           std::declval<const typename E::Action&>())),
+                                        double>> {};
+
+}  // namespace detail
+
+/// True when E provides the environment contract above (dimensions, types, bounds,
+/// reset, step, elapsed_steps, save/load) with the documented signatures.
+template <class E>
+inline constexpr bool is_environment_v = detail::has_environment_members<E>::value;
+
+/// True when E is an environment that also provides the static reward() and
+/// project_observation() hooks used by model-based rollouts.
+template <class E>
+inline constexpr bool is_model_rollout_environment_v =
+    is_environment_v<E> && detail::has_model_rollout_members<E>::value;
+
+}  // namespace pggpm::envs
