@@ -116,7 +116,10 @@ TEST(GymSeeding, UniformMatchesGeneratorUniformBitForBit) {
     const auto rows = rows_of(seed, "uniform_m3_7");
     ASSERT_EQ(rows.size(), 5u);
     for (std::size_t i = 0; i < rows.size(); ++i)
-      EXPECT_EQ(g.uniform(-3.0, 7.0), table().f64(rows[i], "value")) << "seed " << seed << " draw " << i;
+      EXPECT_EQ(g.uniform(-3.0, 7.0), table().f64(rows[i], "value"))
+          << "seed " << seed << " draw " << i
+          << ": if only the last bit differs, the compiler fused (hi - lo) * u + lo into an FMA "
+             "(GCC contracts by default; NumPy's C code does not)";
   }
 }
 

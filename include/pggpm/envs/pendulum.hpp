@@ -35,7 +35,8 @@
 //
 // Errors (PGGPM_ENSURE, pggpm::Error by default): a NaN or infinite action, step() before
 // any reset()/set_state(), bad reset options, a non-finite set_state, a corrupt or
-// mismatched checkpoint. A rejected call leaves the environment unchanged.
+// mismatched checkpoint. A rejected call leaves the environment unchanged (gymnasium
+// re-seeds before it validates the options; pggpm validates first).
 
 #include <Eigen/Core>
 #include <cmath>
