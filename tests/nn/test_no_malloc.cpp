@@ -27,7 +27,8 @@ void run(int batch) {
     net.zero_gradient();
     net.forward(x);
     net.backward(dy, dx);
-    net.backward(dy, false);
+    net.backward(dy);
+    net.backward(dy, dx, false);
     adam.step(net.parameters(), net.gradient());
     target.soft_update_from(net, Scalar(0.005));
   }

@@ -141,10 +141,10 @@ class MLP {
     if (want_input) dloss_dinput = Eigen::Map<const Matrix>(g, input_dim(), n);
   }
 
-  /// Backward without ∂L/∂input.
-  void backward(const Eigen::Ref<const Matrix>& dloss_doutput, bool accumulate_parameter_gradient = true) {
+  /// Backward for ∂L/∂parameters only (accumulated into gradient()).
+  void backward(const Eigen::Ref<const Matrix>& dloss_doutput) {
     Matrix none(input_dim(), 0);
-    backward(dloss_doutput, none, accumulate_parameter_gradient);
+    backward(dloss_doutput, none, true);
   }
 
   /// θ ← τ θ_source + (1 − τ) θ (soft target update); τ = 1 copies.

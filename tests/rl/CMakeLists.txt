@@ -1,0 +1,16 @@
+pggpm_add_test(test_rl_ddpg test_ddpg.cpp)
+pggpm_add_test(test_rl_replay_buffer test_replay_buffer.cpp)
+pggpm_add_test(test_rl_noise test_noise.cpp)
+pggpm_add_test(test_rl_no_malloc test_no_malloc.cpp)
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/pggpm/envs/pendulum.hpp)
+  pggpm_add_test(test_rl_training_loop test_training_loop.cpp)
+endif()
+# GCC 12 + Eigen 3.4 + AVX-512: a false -Wmaybe-uninitialized inside Eigen's float GEMM
+# packing (see include/pggpm/nn/gemm.hpp).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  foreach(t test_rl_ddpg test_rl_replay_buffer test_rl_noise test_rl_no_malloc test_rl_training_loop)
+    if(TARGET ${t})
+      target_compile_options(${t} PRIVATE -Wno-maybe-uninitialized)
+    endif()
+  endforeach()
+endif()

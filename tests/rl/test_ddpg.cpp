@@ -1,0 +1,316 @@
+#include "pggpm/rl/ddpg.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+namespace pggpm::rl {
+namespace {
+
+using Md = Eigen::MatrixXd;
+using Vd = Eigen::VectorXd;
+
+double relative_error(const Vd& g, const Vd& h) { return (g - h).norm() / std::max((g + h).norm(), 1e-300); }
+
+Vd central_difference(Vd& x, const std::function<double()>& f, double h = 1e-6) {
+  Vd out(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const double keep = x[i];
+    x[i] = keep + h;
+    const double up = f();
+    x[i] = keep - h;
+    const double down = f();
+    x[i] = keep;
+    out[i] = (up - down) / (2 * h);
+  }
+  return out;
+}
+
+DDPGConfig small_config() {
+  DDPGConfig c;
+  c.actor_hidden = {8, 6};
+  c.critic_hidden = {7, 5};
+  c.batch_size = 6;
+  c.final_layer_init = -1;  // fan-in everywhere: larger outputs, every path matters
+  c.gamma = 0.9;
+  c.tau = 0.1;
+  return c;
+}
+
+ReplayBatch<double> random_batch(Pcg64& rng, int s, int a, int n, double low, double high) {
+  ReplayBatch<double> b(s, a, n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < s; ++i) {
+      b.observations(i, j) = rng.uniform(-1, 1);
+      b.next_observations(i, j) = rng.uniform(-1, 1);
+    }
+    for (int i = 0; i < a; ++i) b.actions(i, j) = rng.uniform(low, high);
+    b.rewards[j] = rng.uniform(-2, 0);
+    b.terminated[j] = j % 3 == 0 ? 1.0 : 0.0;
+  }
+  return b;
+}
+
+struct Fixture {
+  Pcg64 rng{42};
+  Vd low = Vd::Constant(2, -2.0), high = (Vd(2) << 2.0, 0.5).finished();
+  DDPG<double> agent{3, low, high, small_config(), rng};
+  ReplayBatch<double> batch = random_batch(rng, 3, 2, 6, -2, 0.5);
+  Fixture() {
+    // Targets different from the online networks.
+    Pcg64 r2(7);
+    for (Eigen::Index i = 0; i < agent.target_actor().parameter_count(); ++i)
+      agent.target_actor().parameters()[i] += r2.uniform(-0.2, 0.2);
+    for (Eigen::Index i = 0; i < agent.target_critic().parameter_count(); ++i)
+      agent.target_critic().parameters()[i] += r2.uniform(-0.2, 0.2);
+  }
+};
+
+// Independent forward of the whole agent in plain loops.
+double mlp_forward(const nn::MLP<double>& net, const Vd& x, int out = 0) {
+  Vd a = x;
+  for (int l = 0; l < net.num_layers(); ++l) {
+    const auto W = net.weight(l);
+    const auto b = net.bias(l);
+    Vd z = W * a + b;
+    const bool last = l + 1 == net.num_layers();
+    for (Eigen::Index i = 0; i < z.size(); ++i) {
+      const nn::Activation act = net.layer(l).activation();
+      if (act == nn::Activation::kReLU) z[i] = std::max(z[i], 0.0);
+      if (act == nn::Activation::kTanh) z[i] = std::tanh(z[i]);
+    }
+    a = z;
+    (void)last;
+  }
+  return a[out];
+}
+Vd policy(const DDPG<double>& agent, const nn::MLP<double>& actor, const Vd& s) {
+  Vd a(agent.action_dim());
+  for (int i = 0; i < a.size(); ++i) {
+    const double c = (agent.action_high()[i] + agent.action_low()[i]) / 2;
+    const double h = (agent.action_high()[i] - agent.action_low()[i]) / 2;
+    a[i] = c + h * mlp_forward(actor, s, i);
+  }
+  return a;
+}
+double q_value(const nn::MLP<double>& critic, const Vd& s, const Vd& a) {
+  Vd x(s.size() + a.size());
+  x << s, a;
+  return mlp_forward(critic, x);
+}
+double reference_critic_loss(const DDPG<double>& agent, const ReplayBatch<double>& b) {
+  double loss = 0;
+  for (Eigen::Index j = 0; j < b.size(); ++j) {
+    const Vd s2 = b.next_observations.col(j);
+    const double y = b.rewards[j] + agent.config().gamma * (1 - b.terminated[j]) *
+                                        q_value(agent.target_critic(), s2, policy(agent, agent.target_actor(), s2));
+    const double q = q_value(agent.critic(), b.observations.col(j), b.actions.col(j));
+    loss += (q - y) * (q - y);
+  }
+  return loss / static_cast<double>(b.size());
+}
+double reference_actor_loss(const DDPG<double>& agent, const Md& obs) {
+  double total = 0;
+  for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+    const Vd s = obs.col(j);
+    total += q_value(agent.critic(), s, policy(agent, agent.actor(), s));
+  }
+  return -total / static_cast<double>(obs.cols());
+}
+
+TEST(DDPG, TargetsGateOnTerminatedOnly) {
+  Fixture f;
+  ReplayBatch<double>::Row y(f.batch.size());
+  f.agent.compute_targets(f.batch, y);
+  for (Eigen::Index j = 0; j < f.batch.size(); ++j) {
+    const Vd s2 = f.batch.next_observations.col(j);
+    const double bootstrap = q_value(f.agent.target_critic(), s2, policy(f.agent, f.agent.target_actor(), s2));
+    const double expected = f.batch.terminated[j] > 0 ? f.batch.rewards[j] : f.batch.rewards[j] + 0.9 * bootstrap;
+    EXPECT_NEAR(y[j], expected, 1e-12) << j;
+    if (f.batch.terminated[j] > 0) {
+      EXPECT_EQ(y[j], f.batch.rewards[j]);
+    }
+  }
+}
+
+TEST(DDPG, CriticLossMatchesReference) {
+  Fixture f;
+  EXPECT_NEAR(f.agent.critic_loss_and_gradient(f.batch), reference_critic_loss(f.agent, f.batch), 1e-12);
+}
+
+TEST(DDPGGradient, CriticLossParameters) {
+  Fixture f;
+  f.agent.critic_loss_and_gradient(f.batch);
+  const Vd analytic = f.agent.critic().gradient();
+  const Vd numeric = central_difference(f.agent.critic().parameters(),
+                                        [&] { return reference_critic_loss(f.agent, f.batch); });
+  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+}
+
+TEST(DDPGGradient, CriticActionGradient) {
+  // ∂Q/∂a from the critic's backward pass (through its input) against differences of Q.
+  Fixture f;
+  auto& critic = f.agent.critic();
+  const int n = 6;
+  Md input(5, n);
+  input << f.batch.observations, f.batch.actions;
+  critic.forward(input);
+  Md dq_dinput(5, n);
+  critic.backward(Md::Ones(1, n), dq_dinput, false);
+  Vd analytic = dq_dinput.bottomRows(2).reshaped();
+  Vd numeric(2 * n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 2; ++i) {
+      Vd a = f.batch.actions.col(j);
+      const Vd s = f.batch.observations.col(j);
+      Vd ap = a, am = a;
+      ap[i] += 1e-6;
+      am[i] -= 1e-6;
+      numeric[j * 2 + i] = (q_value(critic, s, ap) - q_value(critic, s, am)) / 2e-6;
+    }
+  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+  EXPECT_TRUE((critic.gradient().array() == 0).all()) << "the actor path must not touch the critic's gradient";
+}
+
+TEST(DDPGGradient, ActorObjective) {
+  Fixture f;
+  f.agent.critic().zero_gradient();
+  const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
+  EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
+  const Vd analytic = f.agent.actor().gradient();
+  const Vd numeric = central_difference(f.agent.actor().parameters(),
+                                        [&] { return reference_actor_loss(f.agent, f.batch.observations); });
+  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+  EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
+}
+
+// Independent transcription of Adam (PyTorch's arithmetic) for one step.
+void reference_adam(Vd& p, const Vd& g, Vd m, Vd v, std::uint64_t t, double lr) {
+  const double b1 = 0.9, b2 = 0.999, eps = 1e-8;
+  m = b1 * m + (1 - b1) * g;
+  v = b2 * v + (1 - b2) * g.cwiseProduct(g);
+  const double bc1 = 1 - std::pow(b1, t + 1), bc2 = 1 - std::pow(b2, t + 1);
+  p.array() -= (lr / bc1) * m.array() / (v.array().sqrt() / std::sqrt(bc2) + eps);
+}
+
+TEST(DDPG, OneUpdateMatchesIndependentComputation) {
+  Fixture f;
+  DDPGConfig c = small_config();
+  // Move the optimiser state away from zero first so the checked step is not the
+  // sign-only first Adam step.
+  f.agent.update(f.batch);
+  Pcg64 rng(3);
+  const ReplayBatch<double> batch = random_batch(rng, 3, 2, 6, -2, 0.5);
+
+  // Reference: critic gradient by central differences of the loop-based loss, Adam by
+  // hand; then the actor gradient of the *updated* critic, Adam; then soft updates.
+  Vd critic_p = f.agent.critic().parameters();
+  const Vd target_critic_p = f.agent.target_critic().parameters();
+  const Vd target_actor_p = f.agent.target_actor().parameters();
+  const Vd gc = central_difference(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, batch); });
+  reference_adam(critic_p, gc, f.agent.critic_optimizer().first_moment(), f.agent.critic_optimizer().second_moment(),
+                 f.agent.critic_optimizer().steps(), c.critic_learning_rate);
+  const Vd critic_before = f.agent.critic().parameters();
+  f.agent.critic().parameters() = critic_p;
+  Vd actor_p = f.agent.actor().parameters();
+  const Vd ga = central_difference(f.agent.actor().parameters(),
+                                   [&] { return reference_actor_loss(f.agent, batch.observations); });
+  reference_adam(actor_p, ga, f.agent.actor_optimizer().first_moment(), f.agent.actor_optimizer().second_moment(),
+                 f.agent.actor_optimizer().steps(), c.actor_learning_rate);
+  f.agent.critic().parameters() = critic_before;
+  const Vd expected_target_critic = c.tau * critic_p + (1 - c.tau) * target_critic_p;
+  const Vd expected_target_actor = c.tau * actor_p + (1 - c.tau) * target_actor_p;
+
+  f.agent.update(batch);
+  // Central differences carry ~1e-9 error, and Adam divides by √v: compare steps.
+  EXPECT_LT((f.agent.critic().parameters() - critic_p).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((f.agent.actor().parameters() - actor_p).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((f.agent.target_critic().parameters() - expected_target_critic).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((f.agent.target_actor().parameters() - expected_target_actor).cwiseAbs().maxCoeff(), 1e-8);
+  // And the step is not trivially small: parameters moved by about the learning rate.
+  EXPECT_GT((critic_p - critic_before).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_EQ(f.agent.updates(), 2u);
+}
+
+TEST(DDPG, SoftUpdateArithmetic) {
+  Fixture f;
+  const Vd online = f.agent.critic().parameters(), target = f.agent.target_critic().parameters();
+  f.agent.soft_update_targets();
+  const Vd expected = 0.1 * online + 0.9 * target;
+  EXPECT_LT((f.agent.target_critic().parameters() - expected).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(DDPG, ActRespectsBoundsAndMatchesReference) {
+  Fixture f;
+  for (int k = 0; k < 5; ++k) {
+    Vd s(3);
+    s << f.rng.uniform(-3, 3), f.rng.uniform(-3, 3), f.rng.uniform(-3, 3);
+    Vd a(2);
+    f.agent.act(s, a);
+    const Vd expected = policy(f.agent, f.agent.actor(), s);
+    EXPECT_NEAR(a[0], expected[0], 1e-12);
+    EXPECT_NEAR(a[1], expected[1], 1e-12);
+    EXPECT_GE(a[0], -2.0);
+    EXPECT_LE(a[1], 0.5);
+  }
+  // A saturated actor hits the bounds, not beyond.
+  f.agent.actor().bias(f.agent.actor().num_layers() - 1).setConstant(100.0);
+  Vd a(2);
+  f.agent.act(Vd::Zero(3), a);
+  EXPECT_DOUBLE_EQ(a[0], 2.0);
+  EXPECT_DOUBLE_EQ(a[1], 0.5);
+}
+
+TEST(DDPG, InitialisationFollowsTheDDPGPaper) {
+  Pcg64 rng(1);
+  DDPG<float> agent(3, Vd::Constant(1, -2), Vd::Constant(1, 2), DDPGConfig{}, rng);
+  EXPECT_EQ(agent.actor().shape().sizes, (std::vector<int>{3, 400, 300, 1}));
+  EXPECT_EQ(agent.critic().shape().sizes, (std::vector<int>{4, 400, 300, 1}));
+  EXPECT_LE(agent.actor().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
+  EXPECT_LE(agent.critic().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
+  EXPECT_EQ(agent.target_actor().parameters(), agent.actor().parameters());
+  EXPECT_EQ(agent.target_critic().parameters(), agent.critic().parameters());
+  EXPECT_NE(agent.actor().weight(0), agent.critic().weight(0).leftCols(3)) << "actor and critic draw separately";
+}
+
+TEST(DDPG, SaveLoadRoundTripsBitForBit) {
+  Fixture f;
+  f.agent.update(f.batch);
+  const std::string saved = f.agent.save();
+  Pcg64 other_rng(999);
+  DDPG<double> other(3, f.low, f.high, small_config(), other_rng);
+  other.load(saved);
+  EXPECT_EQ(other.save(), saved);
+  Pcg64 rng(5);
+  const auto batch = random_batch(rng, 3, 2, 6, -2, 0.5);
+  const auto s1 = f.agent.update(batch);
+  const auto s2 = other.update(batch);
+  EXPECT_EQ(s1.critic_loss, s2.critic_loss);
+  EXPECT_EQ(f.agent.save(), other.save());
+  std::string corrupt = saved;
+  corrupt[corrupt.size() - 20] ^= 0x40;
+  EXPECT_THROW(other.load(corrupt), Error);
+  DDPGConfig wider = small_config();
+  wider.actor_hidden = {9, 6};
+  DDPG<double> wrong(3, f.low, f.high, wider, other_rng);
+  EXPECT_THROW(wrong.load(saved), Error);
+}
+
+TEST(DDPG, RejectsBadInput) {
+  Pcg64 rng(1);
+  DDPGConfig c = small_config();
+  c.tau = 0;
+  EXPECT_THROW(DDPG<float>(3, Vd::Constant(1, -2), Vd::Constant(1, 2), c, rng), Error);
+  EXPECT_THROW(DDPG<float>(3, Vd::Constant(1, 2), Vd::Constant(1, -2), small_config(), rng), Error);
+  DDPG<float> agent(3, Vd::Constant(1, -2), Vd::Constant(1, 2), small_config(), rng);
+  ReplayBatch<float> too_big(3, 1, 7);
+  EXPECT_THROW(agent.update(too_big), Error);
+  ReplayBatch<float> wrong_dims(2, 1, 4);
+  EXPECT_THROW(agent.update(wrong_dims), Error);
+  Vd a(1);
+  EXPECT_THROW(agent.act(Vd::Zero(4), a), Error);
+}
+
+}  // namespace
+}  // namespace pggpm::rl
