@@ -22,6 +22,7 @@
 #include <initializer_list>
 #include <limits>
 
+#include "pggpm/core/fp.hpp"
 #include "pggpm/io/binary.hpp"
 
 namespace pggpm {
@@ -146,8 +147,9 @@ class Pcg64 {
   /// Uniform double in [0, 1) with 53 random bits (numpy's Generator.random()).
   double next_double() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
 
-  /// numpy's Generator.uniform(lo, hi): lo + (hi - lo) * next_double().
-  double uniform(double lo, double hi) { return lo + (hi - lo) * next_double(); }
+  /// numpy's Generator.uniform(lo, hi): lo + (hi - lo) * next_double(), the product
+  /// rounded before the addition as in NumPy (never an FMA).
+  double uniform(double lo, double hi) { return lo + fp::round_product((hi - lo) * next_double()); }
 
   /// Standard normal by Box–Muller (two draws per value, nothing cached).
   double normal() {

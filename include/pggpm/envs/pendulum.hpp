@@ -15,7 +15,7 @@
 //
 // Bit-for-bit fidelity. With double actions the arithmetic is exactly NumPy's: the same
 // operations in the same order, products rounded before they are added (they are passed
-// through detail::round_product so that a compiler allowed to contract a*b+c into an FMA,
+// through fp::round_product so that a compiler allowed to contract a*b+c into an FMA,
 // as GCC is by default, cannot), squares as pow(x, 2) like NumPy's `x**2`, and sin, cos
 // and pow from the C library, which is what NumPy's float64 sin/cos/power call on the
 // reference machine (x86-64, glibc; another libm may differ in the last bit). gymnasium's action space is float32;
@@ -44,6 +44,7 @@
 #include <optional>
 
 #include "pggpm/core/assert.hpp"
+#include "pggpm/core/fp.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/envs/step_result.hpp"
@@ -52,62 +53,6 @@
 namespace pggpm::envs {
 
 namespace detail {
-/// Returns x unchanged, but as a value the compiler has to materialise: a product passed
-/// through it is rounded to double before it meets the next addition, i.e. it cannot be
-/// contracted into a fused multiply-add (GCC's default -ffp-contract=fast would do so under
-/// -march=native). Costs no instruction on GCC/Clang x86-64 and AArch64.
-inline double round_product(double x) {
-#if defined(__GNUC__) && (defined(__x86_64__) || (defined(__i386__) && defined(__SSE2_MATH__)))
-  __asm__("" : "+x"(x));
-#elif defined(__GNUC__) && defined(__aarch64__)
-  __asm__("" : "+w"(x));
-#elif defined(__GNUC__)
-  __asm__("" : "+m"(x));
-#else
-  volatile double materialised = x;
-  x = materialised;
-#endif
-  return x;
-}
-
-/// NumPy's `x ** 2` for a float64 scalar, which is the C library's pow(x, 2.0), not
-/// x * x: glibc's pow is not always correctly rounded, and differs from x * x in the last
-/// bit for some x (e.g. angle_normalize(1.1615049422825876), met in the recorded episodes). The exponent is
-/// made opaque so that the compiler cannot fold pow(x, 2.0) into x * x.
-inline double numpy_square(double x) {
-  double two = 2.0;
-#if defined(__GNUC__) && (defined(__x86_64__) || (defined(__i386__) && defined(__SSE2_MATH__)))
-  __asm__("" : "+x"(two));
-#elif defined(__GNUC__) && defined(__aarch64__)
-  __asm__("" : "+w"(two));
-#elif defined(__GNUC__)
-  __asm__("" : "+m"(two));
-#else
-  volatile double materialised = two;
-  two = materialised;
-#endif
-  return std::pow(x, two);
-}
-
-/// x rounded to float32 (NumPy's astype(float32)), returned as a double. The float is
-/// materialised like round_product's result: GCC 12's SLP vectoriser at -O2 and above was
-/// seen to fold the (double)(float)cos, (double)(float)sin pair of observation_of into
-/// the unrounded doubles, which the replay test caught.
-inline double round_to_float32(double x) {
-  float f = static_cast<float>(x);
-#if defined(__GNUC__) && (defined(__x86_64__) || (defined(__i386__) && defined(__SSE2_MATH__)))
-  __asm__("" : "+x"(f));
-#elif defined(__GNUC__) && defined(__aarch64__)
-  __asm__("" : "+w"(f));
-#elif defined(__GNUC__)
-  __asm__("" : "+m"(f));
-#else
-  volatile float materialised = f;
-  f = materialised;
-#endif
-  return static_cast<double>(f);
-}
-
 /// NumPy's float64 remainder (npy_remainder): fmod, moved into the divisor's sign; an
 /// exact zero takes the divisor's sign. Python's `%` on floats gives the same values.
 inline double floored_remainder(double a, double b) {
@@ -168,8 +113,8 @@ class Pendulum {
     check_bound(x, "x_init");
     check_bound(y, "y_init");
     if (seed) rng_ = Pcg64(*seed);
-    const double theta = uniform(-x, x);
-    const double theta_dot = uniform(-y, y);
+    const double theta = rng_.uniform(-x, x);
+    const double theta_dot = rng_.uniform(-y, y);
     theta_ = theta;
     theta_dot_ = theta_dot;
     elapsed_steps_ = 0;
@@ -184,14 +129,14 @@ class Pendulum {
     const double a = action(0);
     PGGPM_ENSURE(std::isfinite(a), "Pendulum::step: action must be finite, got %g", a);
     PGGPM_ENSURE(has_state_, "Pendulum::step: call reset() or set_state() before step()");
-    using detail::round_product;
+    using fp::round_product;
     const double u = detail::clip(a, -kMaxTorque, kMaxTorque);
     const double th = theta_;
     const double thdot = theta_dot_;
 
     const double angle = angle_normalize(th);
-    const double cost = (detail::numpy_square(angle) + round_product(0.1 * detail::numpy_square(thdot))) +
-                        round_product(0.001 * detail::numpy_square(u));
+    const double cost = (fp::numpy_square(angle) + round_product(0.1 * fp::numpy_square(thdot))) +
+                        round_product(0.001 * fp::numpy_square(u));
 
     const double acceleration =
         round_product(gravity_coefficient_ * std::sin(th)) + round_product(kTorqueCoefficient * u);
@@ -231,8 +176,8 @@ class Pendulum {
 
   /// gymnasium's observation of a state: [cos θ, sin θ, θ̇] computed in double, rounded to float32.
   static Observation observation_of(double theta, double theta_dot) {
-    return Observation(detail::round_to_float32(std::cos(theta)), detail::round_to_float32(std::sin(theta)),
-                       detail::round_to_float32(theta_dot));
+    return Observation(fp::round_to_float32(std::cos(theta)), fp::round_to_float32(std::sin(theta)),
+                       fp::round_to_float32(theta_dot));
   }
 
   /// ((x + π) mod 2π) − π with NumPy's floored remainder: a value in [−π, π).
@@ -298,12 +243,6 @@ class Pendulum {
 
  private:
   static constexpr double kTorqueCoefficient = 3.0 / (kMass * kLength * kLength);  // 3/(m l²)
-
-  // numpy's Generator.uniform(lo, hi) = lo + (hi - lo) * random(), with the product
-  // rounded before the addition. (Pcg64::uniform computes the same expression, but a
-  // compiler may contract it into an FMA, which changes the last bit; seen with GCC 12 and
-  // -march=native.)
-  double uniform(double lo, double hi) { return lo + detail::round_product((hi - lo) * rng_.next_double()); }
 
   static void check_bound(double b, const char* name) {
     PGGPM_ENSURE(std::isfinite(b) && b >= 0.0 && std::isfinite(2.0 * b),
