@@ -99,3 +99,25 @@ TEST(Adam, RejectsBadConfigAndSizes) {
 
 }  // namespace
 }  // namespace pggpm::nn
+
+#include "pggpm/nn/denormals.hpp"
+
+namespace pggpm::nn {
+namespace {
+
+TEST(ScopedFlushDenormals, FlushesInsideAndRestoresOutside) {
+  volatile float tiny = 1e-30f;
+  volatile float scale = 1e-10f;
+  {
+    ScopedFlushDenormals flush;
+    const float inside = tiny * scale;  // 1e-40 is denormal: flushed
+#if PGGPM_HAS_MXCSR
+    EXPECT_EQ(inside, 0.0f);
+#endif
+  }
+  const float outside = tiny * scale;
+  EXPECT_GT(outside, 0.0f);  // gradual underflow again
+}
+
+}  // namespace
+}  // namespace pggpm::nn

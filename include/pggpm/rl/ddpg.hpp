@@ -13,7 +13,8 @@
 //   targets  θ' ← τ θ + (1 − τ) θ'
 //
 // update(batch) does one step of all of it and does not care where the batch came
-// from (real replay, imaginary replay, a mix). act() and update() allocate nothing.
+// from (real replay, imaginary replay, a mix). act() and update() allocate nothing and
+// run with denormals flushed to zero (see nn/denormals.hpp).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "pggpm/core/rng.hpp"
 #include "pggpm/io/binary.hpp"
 #include "pggpm/nn/adam.hpp"
+#include "pggpm/nn/denormals.hpp"
 #include "pggpm/nn/init.hpp"
 #include "pggpm/nn/mlp.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
@@ -142,6 +144,7 @@ class DDPG {
                  "DDPG::act: observation has %lld entries (expected %lld), action %lld (expected %lld)",
                  static_cast<long long>(observation.size()), static_cast<long long>(observation_dim_),
                  static_cast<long long>(action.size()), static_cast<long long>(action_dim_));
+    const nn::ScopedFlushDenormals flush;
     for (Index i = 0; i < observation_dim_; ++i) observation_(i, 0) = static_cast<Scalar>(observation.coeff(i));
     const auto out = actor_.forward(observation_);
     using OutScalar = typename DerivedAct::Scalar;
@@ -165,7 +168,9 @@ class DDPG {
 
   /// One DDPG step on `batch` (any size 1..batch_size): critic step, actor step, soft
   /// target updates.
+  /// Runs with denormals flushed to zero (nn/denormals.hpp), restored on return.
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch) {
+    const nn::ScopedFlushDenormals flush;
     DDPGUpdateStats stats;
     stats.critic_loss = critic_loss_and_gradient(batch);
     critic_optimizer_.step(critic_.parameters(), critic_.gradient());

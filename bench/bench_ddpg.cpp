@@ -1,0 +1,110 @@
+// The DDPG update (targets, critic step, actor step, soft updates) and single-observation
+// actor inference, with a large square GEMM in the same binary as the roofline.
+//
+//   bench_ddpg --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Counters: flops = arithmetic of the update's matrix products (multiply-adds × 2);
+// GFLOPS = flops / time. Quote each case as GFLOPS / GEMM GFLOPS of the same run.
+// GCC 12 + Eigen 3.4 + AVX-512 report a false -Wmaybe-uninitialized inside Eigen's float
+// GEMM packing; it can only be silenced before the first Eigen include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+
+#include "pggpm/core/rng.hpp"
+#include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/replay_buffer.hpp"
+
+namespace {
+
+using pggpm::Pcg64;
+using namespace pggpm::rl;
+
+// Multiply-adds of one forward pass per sample of a network with these sizes.
+double macs(const std::vector<int>& sizes) {
+  double m = 0;
+  for (std::size_t l = 0; l + 1 < sizes.size(); ++l) m += double(sizes[l]) * sizes[l + 1];
+  return m;
+}
+
+template <class Scalar>
+void BM_DDPGUpdate(benchmark::State& state) {
+  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
+  const int n = static_cast<int>(state.range(2));
+  DDPGConfig config;
+  config.actor_hidden = {h1, h2};
+  config.critic_hidden = {h1, h2};
+  config.batch_size = n;
+  Pcg64 rng(1);
+  DDPG<Scalar> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  ReplayBuffer<Scalar> replay(3, 1, 10000);
+  for (int k = 0; k < 10000; ++k) {
+    const double t = rng.uniform(-3.14, 3.14), td = rng.uniform(-8, 8);
+    replay.add(Eigen::Vector3d(std::cos(t), std::sin(t), td), Eigen::Matrix<double, 1, 1>(rng.uniform(-2, 2)),
+               -t * t, Eigen::Vector3d(std::cos(t + 0.05 * td), std::sin(t + 0.05 * td), td), false);
+  }
+  ReplayBatch<Scalar> batch(3, 1, n);
+  replay.sample(rng, batch);
+  for (auto _ : state) {
+    const auto stats = agent.update(batch);
+    benchmark::DoNotOptimize(stats);
+  }
+  // Actor (3→h1→h2→1), critic (4→h1→h2→1). Forward passes: target actor, target critic,
+  // critic, actor, critic; backward: critic ∂W and ∂x (critic step; no ∂x into layer 0),
+  // critic ∂x (actor step), actor ∂W and ∂x.
+  const double actor = macs({3, h1, h2, 1}), critic = macs({4, h1, h2, 1});
+  const double fwd = 2 * actor + 3 * critic;
+  const double bwd = (2 * critic - 4.0 * h1) + critic + (2 * actor - 3.0 * h1);
+  const double flops = 2 * (fwd + bwd) * n;
+  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+template <class Scalar>
+void BM_ActorInference(benchmark::State& state) {
+  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
+  DDPGConfig config;
+  config.actor_hidden = {h1, h2};
+  config.critic_hidden = {h1, h2};
+  config.batch_size = 1;
+  Pcg64 rng(1);
+  DDPG<Scalar> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  Eigen::Vector3d s(0.3, -0.9, 1.5);
+  Eigen::Matrix<double, 1, 1> a;
+  for (auto _ : state) {
+    agent.act(s, a);
+    benchmark::DoNotOptimize(a);
+    s[2] += 1e-9;
+  }
+  state.counters["GFLOPS"] =
+      benchmark::Counter(2 * macs({3, h1, h2, 1}) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The roofline: a large square GEMM through Eigen (single-threaded here).
+template <class Scalar>
+void BM_GEMM(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  using M = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  M a = M::Random(n, n), b = M::Random(n, n), c(n, n);
+  for (auto _ : state) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOPS"] = benchmark::Counter(2.0 * n * n * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+}  // namespace
+
+BENCHMARK_TEMPLATE(BM_GEMM, float)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_GEMM, double)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_DDPGUpdate, float)
+    ->Args({400, 300, 64})
+    ->Args({400, 300, 256})
+    ->Args({256, 256, 64})
+    ->Args({256, 256, 256})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_DDPGUpdate, double)->Args({400, 300, 64})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ActorInference, float)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);

@@ -1,0 +1,363 @@
+#pragma once
+// GPAcceleration: the model part of paper Algorithm 2 (SPEC.md §3) as one component that
+// a training loop calls at three points. Plain DDPG is the same loop without it.
+//
+//   line 11   on_real_transition(s, a, r, s')   B ← B ∪ {(s, a, r, s')}     (R is the loop's)
+//   line 12   maybe_rollout(actor, R)           every N real steps, once M ≠ ∅:
+//   line 13                                       sample N start states from R
+//   line 14–15                                    k-step rollouts of M into R_gp
+//   line 17   sample_minibatch(R, rng, batch)   round(f·n) from R_gp, the rest from R
+//   line 23   on_episode_end()                  if |B| ≥ model_buffer_size:
+//   line 24                                       M ← fit(B)   (rebuild or incremental)
+//   line 25                                       B ← ∅
+//
+// Fitting. kRebuild is Algorithm 1 as printed: M is reset and refitted from B alone, in
+// random order. kIncremental is the abstract's "incremental way": one model for the whole
+// run, B's transitions added to it in random order. Before each fit the model's one-step
+// error on B (transitions it has not seen yet) is recorded: a held-out error for free.
+//
+// Randomness: one stream owned by the component (start states, rollout noise, sampled
+// predictions, fit order), given at construction; save()/load() restore it with
+// everything else (B, R_gp, the model, counters), so a run resumes bit for bit.
+//
+// The Model concept (`is_acceleration_model_v<M>`) is the rollout model of
+// imaginary_rollout.hpp plus
+//   void reset();                                     forget every sample
+//   void add(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& a,
+//            double r, const Eigen::Ref<const Eigen::VectorXd>& s_next);   learn one transition
+//   bool empty() const;                               no model yet (M = ∅)
+//   Eigen::Index transition_basis_size() const;       for the counters
+//   Eigen::Index reward_basis_size() const;
+//   std::string save() const;  void load(std::string_view record);
+// gp_dynamics_adapter.hpp adapts the GP DynamicsModel to it.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "pggpm/core/assert.hpp"
+#include "pggpm/core/rng.hpp"
+#include "pggpm/io/binary.hpp"
+#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/replay_buffer.hpp"
+
+namespace pggpm::rl {
+
+enum class ModelFitMode : std::uint8_t {
+  kIncremental = 0,  ///< one model for the whole run, grown by every fit (the abstract)
+  kRebuild = 1,      ///< M ← fit(B) from scratch at every fit (Algorithm 1 as printed)
+};
+
+namespace detail {
+template <class M, class = void>
+struct has_acceleration_members : std::false_type {};
+template <class M>
+struct has_acceleration_members<
+    M, std::void_t<decltype(std::declval<M&>().reset()),
+                   decltype(std::declval<M&>().add(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
+                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(), 0.0,
+                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>())),
+                   decltype(std::declval<const M&>().empty()),
+                   decltype(std::declval<const M&>().transition_basis_size()),
+                   decltype(std::declval<const M&>().reward_basis_size()), decltype(std::declval<const M&>().save()),
+                   decltype(std::declval<M&>().load(std::string_view{}))>> : std::true_type {};
+}  // namespace detail
+
+/// True when M is a rollout model that can also be fitted, counted and saved.
+template <class M>
+inline constexpr bool is_acceleration_model_v = is_rollout_model_v<M> && detail::has_acceleration_members<M>::value;
+
+/// Algorithm 2's model settings (everything the paper leaves open). Defaults measured
+/// with apps/pggpm_experiments (see its README section in docs/sweeps.md and the report
+/// of issue 5); the paper's own choices are named where it has them.
+struct GPAccelerationConfig {
+  /// |B|: real transitions collected before each fit. 200 = one Pendulum episode, which
+  /// with fit_at_episode_end is "fit after every episode".
+  std::int64_t model_buffer_size = 200;
+  /// Fit at the end of the episode in which B became full (Algorithm 2 line 23). false:
+  /// fit at the real step that fills B.
+  bool fit_at_episode_end = true;
+  ModelFitMode fit_mode = ModelFitMode::kIncremental;
+  /// N: real steps between rollout batches (paper: the minibatch size).
+  int rollout_interval = 64;
+  /// Start states per rollout batch (paper: N, the minibatch size).
+  int rollout_batch = 64;
+  /// Branch from s' (the next observation of a sampled real transition) instead of s.
+  bool start_from_next = false;
+  /// round(fraction · batch) of every minibatch comes from R_gp once it is non-empty.
+  double imaginary_fraction = 0.5;
+  /// R_gp's capacity (a ring: old imagined transitions, made with an older model and
+  /// actor, are overwritten first).
+  std::int64_t imaginary_capacity = 100000;
+  /// k, sampling, known reward, variance bound, projection and rollout noise.
+  ImaginaryRolloutConfig rollout;
+
+  void validate() const {
+    PGGPM_ENSURE(model_buffer_size >= 1 && model_buffer_size <= 10000000,
+                 "GPAccelerationConfig.model_buffer_size must be in [1, 1e7] (got %lld)",
+                 static_cast<long long>(model_buffer_size));
+    PGGPM_ENSURE(static_cast<unsigned>(fit_mode) <= 1, "GPAccelerationConfig.fit_mode: unknown value");
+    PGGPM_ENSURE(rollout_interval >= 1, "GPAccelerationConfig.rollout_interval must be >= 1 (got %d)",
+                 rollout_interval);
+    PGGPM_ENSURE(rollout_batch >= 1, "GPAccelerationConfig.rollout_batch must be >= 1 (got %d)", rollout_batch);
+    PGGPM_ENSURE(imaginary_fraction >= 0 && imaginary_fraction <= 1,
+                 "GPAccelerationConfig.imaginary_fraction must be in [0, 1] (got %g)", imaginary_fraction);
+    PGGPM_ENSURE(imaginary_capacity >= 1, "GPAccelerationConfig.imaginary_capacity must be >= 1 (got %lld)",
+                 static_cast<long long>(imaginary_capacity));
+    rollout.validate();
+  }
+};
+
+/// Counters since construction.
+struct GPAccelerationStats {
+  std::uint64_t real_transitions = 0;     ///< seen by on_real_transition()
+  std::uint64_t fits = 0;                 ///< model fits
+  std::uint64_t rollout_batches = 0;      ///< maybe_rollout() calls that rolled out
+  std::uint64_t imaginary_samples = 0;    ///< imagined transitions stored in R_gp
+  std::uint64_t stopped_variance = 0;     ///< branches stopped by the variance bound
+  std::uint64_t stopped_invalid = 0;      ///< branches stopped by a non-finite prediction
+  /// One-step error of the model on B just before the last fit (mean squared error per
+  /// observation dimension, and of the reward); NaN before the first fit on a model.
+  double holdout_observation_mse = std::numeric_limits<double>::quiet_NaN();
+  double holdout_reward_mse = std::numeric_limits<double>::quiet_NaN();
+};
+
+template <class Env, class Model, class Scalar = float>
+class GPAcceleration {
+ public:
+  static constexpr int S = Env::kObservationDim;
+  static constexpr int A = Env::kActionDim;
+  using Index = Eigen::Index;
+  static_assert(is_acceleration_model_v<Model>, "Model must satisfy the concept of gp_acceleration.hpp");
+
+  /// `model` is moved in (its initial state is the empty model M = ∅ unless it already
+  /// holds samples); `rng` is this component's stream.
+  GPAcceleration(const GPAccelerationConfig& config, Model model, const Eigen::VectorXd& action_low,
+                 const Eigen::VectorXd& action_high, Pcg64 rng)
+      : config_((config.validate(), config)),
+        model_(std::move(model)),
+        rollout_(config.rollout, action_low, action_high, config.rollout_batch),
+        buffer_(S, A, buffer_capacity(config)),
+        imaginary_(S, A, config.imaginary_capacity),
+        rng_(rng),
+        starts_(S, config.rollout_batch),
+        start_batch_(S, A, config.rollout_batch),
+        predicted_(S, buffer_capacity(config)),
+        predicted_reward_(buffer_capacity(config)),
+        held_obs_(S, buffer_capacity(config)),
+        held_act_(A, buffer_capacity(config)),
+        order_(static_cast<std::size_t>(buffer_capacity(config))) {}
+
+  const GPAccelerationConfig& config() const { return config_; }
+  const Model& model() const { return model_; }
+  Model& model() { return model_; }
+  /// B (double precision: the model learns from exactly what the environment returned).
+  const ReplayBuffer<double>& model_buffer() const { return buffer_; }
+  /// R_gp.
+  const ReplayBuffer<Scalar>& imaginary_replay() const { return imaginary_; }
+  const GPAccelerationStats& stats() const { return stats_; }
+  bool has_model() const { return !model_.empty(); }
+  Index transition_basis_size() const { return model_.transition_basis_size(); }
+  Index reward_basis_size() const { return model_.reward_basis_size(); }
+
+  /// Algorithm 2 line 11 (the B part): stores a real transition in B. With
+  /// fit_at_episode_end = false, fits when B becomes full and returns true.
+  template <class DS, class DA, class DN>
+  bool on_real_transition(const Eigen::MatrixBase<DS>& s, const Eigen::MatrixBase<DA>& a, double r,
+                          const Eigen::MatrixBase<DN>& s_next) {
+    buffer_.add(s, a, r, s_next, false);
+    ++stats_.real_transitions;
+    ++steps_since_rollout_;
+    if (!config_.fit_at_episode_end && buffer_.size() >= config_.model_buffer_size) {
+      fit();
+      return true;
+    }
+    return false;
+  }
+
+  /// Algorithm 2 lines 12–16: every rollout_interval real steps (counted by
+  /// on_real_transition), once a model exists and R is not empty, rolls the model out
+  /// from rollout_batch start states drawn from R (uniformly, with replacement) into R_gp.
+  /// Returns the number of imagined transitions stored (0 when it did not roll out).
+  template <class Actor>
+  std::uint64_t maybe_rollout(Actor&& actor, const ReplayBuffer<Scalar>& real) {
+    if (steps_since_rollout_ < config_.rollout_interval) return 0;
+    if (model_.empty() || real.empty()) return 0;
+    steps_since_rollout_ = 0;
+    return rollout_now(std::forward<Actor>(actor), real);
+  }
+
+  /// One rollout batch regardless of the step counter (needs a model and a non-empty R).
+  template <class Actor>
+  std::uint64_t rollout_now(Actor&& actor, const ReplayBuffer<Scalar>& real) {
+    PGGPM_ENSURE(!model_.empty(), "GPAcceleration::rollout_now: there is no model yet");
+    PGGPM_ENSURE(real.observation_dim() == S && real.action_dim() == A,
+                 "GPAcceleration: the real replay holds %lld/%lld-dimensional transitions, the environment %d/%d",
+                 static_cast<long long>(real.observation_dim()), static_cast<long long>(real.action_dim()), S, A);
+    real.sample(rng_, start_batch_);
+    if (config_.start_from_next) starts_ = start_batch_.next_observations.template cast<double>();
+    else starts_ = start_batch_.observations.template cast<double>();
+    const RolloutStats r = rollout_.run(starts_, std::forward<Actor>(actor), model_, rng_, imaginary_);
+    ++stats_.rollout_batches;
+    stats_.imaginary_samples += r.transitions;
+    stats_.stopped_variance += r.stopped_variance;
+    stats_.stopped_invalid += r.stopped_invalid;
+    return r.transitions;
+  }
+
+  /// Algorithm 2 line 17: a minibatch from R and R_gp (R alone while R_gp is empty).
+  void sample_minibatch(const ReplayBuffer<Scalar>& real, Pcg64& rng, ReplayBatch<Scalar>& out) const {
+    sample_mixed<Scalar>(real, &imaginary_, config_.imaginary_fraction, rng, out);
+  }
+
+  /// Algorithm 2 lines 23–26: fits when B is full (fit_at_episode_end). Returns whether
+  /// it fitted.
+  bool on_episode_end() {
+    if (config_.fit_at_episode_end && buffer_.size() >= config_.model_buffer_size) {
+      fit();
+      return true;
+    }
+    return false;
+  }
+
+  /// M ← fit(B) (kRebuild: from scratch; kIncremental: added to M), B ← ∅. Records the
+  /// held-out one-step error of the model on B first (when a model exists).
+  void fit() {
+    const Index n = buffer_.size();
+    if (n == 0) return;
+    record_holdout_error(n);
+    if (config_.fit_mode == ModelFitMode::kRebuild) model_.reset();
+    // Algorithm 1 over B in random order: Fisher–Yates with this component's stream.
+    for (Index i = 0; i < n; ++i) order_[static_cast<std::size_t>(i)] = i;
+    for (Index i = n - 1; i > 0; --i) {
+      const auto j = static_cast<Index>(rng_.below(static_cast<std::uint64_t>(i + 1)));
+      std::swap(order_[static_cast<std::size_t>(i)], order_[static_cast<std::size_t>(j)]);
+    }
+    for (Index i = 0; i < n; ++i) {
+      const Index k = order_[static_cast<std::size_t>(i)];
+      model_.add(buffer_.observation(k), buffer_.action(k), buffer_.reward(k), buffer_.next_observation(k));
+    }
+    buffer_.clear();
+    ++stats_.fits;
+  }
+
+  static constexpr char kTag[5] = "GPAC";
+  static constexpr std::uint32_t kVersion = 1;
+
+  /// The whole state: configuration fingerprint, counters, the stream, B, R_gp, the model.
+  std::string save() const {
+    io::BinaryWriter w(kTag, kVersion);
+    w.pod(static_cast<std::int64_t>(config_.model_buffer_size));
+    w.pod(static_cast<std::int64_t>(config_.rollout_batch));
+    w.pod(static_cast<std::int64_t>(config_.imaginary_capacity));
+    w.pod(static_cast<std::int64_t>(steps_since_rollout_));
+    w.pod(stats_.real_transitions);
+    w.pod(stats_.fits);
+    w.pod(stats_.rollout_batches);
+    w.pod(stats_.imaginary_samples);
+    w.pod(stats_.stopped_variance);
+    w.pod(stats_.stopped_invalid);
+    w.pod(stats_.holdout_observation_mse);
+    w.pod(stats_.holdout_reward_mse);
+    rng_.save(w);
+    w.record(buffer_.save());
+    w.record(imaginary_.save());
+    w.record(model_.save());
+    return w.finish();
+  }
+
+  /// Restores save()'s record into a component built with the same configuration. Every
+  /// part is validated before this component changes; only the model's own load() runs
+  /// in place (last), so a record whose model part is bad leaves the model as that load()
+  /// leaves it and everything else unchanged.
+  void load(std::string_view record) {
+    io::BinaryReader r(record, kTag, kVersion, "GP acceleration");
+    const auto b = r.pod<std::int64_t>(), n = r.pod<std::int64_t>(), c = r.pod<std::int64_t>();
+    PGGPM_ENSURE(b == config_.model_buffer_size && n == config_.rollout_batch && c == config_.imaginary_capacity,
+                 "GP acceleration: stored |B|/rollout_batch/imaginary_capacity %lld/%lld/%lld differ from this "
+                 "configuration's %lld/%lld/%lld",
+                 static_cast<long long>(b), static_cast<long long>(n), static_cast<long long>(c),
+                 static_cast<long long>(config_.model_buffer_size), static_cast<long long>(config_.rollout_batch),
+                 static_cast<long long>(config_.imaginary_capacity));
+    const auto since = r.pod<std::int64_t>();
+    PGGPM_ENSURE(since >= 0, "GP acceleration: corrupt step counter");
+    GPAccelerationStats st;
+    st.real_transitions = r.pod<std::uint64_t>();
+    st.fits = r.pod<std::uint64_t>();
+    st.rollout_batches = r.pod<std::uint64_t>();
+    st.imaginary_samples = r.pod<std::uint64_t>();
+    st.stopped_variance = r.pod<std::uint64_t>();
+    st.stopped_invalid = r.pod<std::uint64_t>();
+    st.holdout_observation_mse = r.pod<double>();
+    st.holdout_reward_mse = r.pod<double>();
+    Pcg64 rng;
+    rng.load(r);
+    const auto buffer_record = r.record(), imaginary_record = r.record(), model_record = r.record();
+    r.expect_end();
+    ReplayBuffer<double> buffer(S, A, buffer_.capacity());
+    ReplayBuffer<Scalar> imaginary(S, A, imaginary_.capacity());
+    buffer.load(buffer_record);
+    imaginary.load(imaginary_record);
+    model_.load(model_record);
+    buffer_ = std::move(buffer);
+    imaginary_ = std::move(imaginary);
+    rng_ = rng;
+    stats_ = st;
+    steps_since_rollout_ = since;
+  }
+
+ private:
+  /// B holds up to one episode more than |B| when fitting waits for the episode's end.
+  static Index buffer_capacity(const GPAccelerationConfig& c) {
+    const Index extra = c.fit_at_episode_end ? std::max<Index>(Env::kMaxEpisodeSteps, 1) : 0;
+    return static_cast<Index>(c.model_buffer_size) + extra;
+  }
+
+  void record_holdout_error(Index n) {
+    if (model_.empty()) return;
+    const auto obs = buffer_observations(n);
+    model_.predict(obs.first, obs.second, predicted_.leftCols(n), predicted_reward_.leftCols(0),
+                   predicted_reward_.leftCols(n), predicted_reward_.leftCols(0));
+    double se = 0, re = 0;
+    for (Index i = 0; i < n; ++i) {
+      se += (predicted_.col(i) - buffer_.next_observation(i)).squaredNorm();
+      const double d = predicted_reward_[i] - buffer_.reward(i);
+      re += d * d;
+    }
+    stats_.holdout_observation_mse = se / static_cast<double>(n * S);
+    stats_.holdout_reward_mse = re / static_cast<double>(n);
+  }
+
+  /// B's observations and actions in storage order (B is never wrapped: it is cleared at
+  /// every fit and sized to hold everything until then).
+  std::pair<Eigen::Ref<const Eigen::MatrixXd>, Eigen::Ref<const Eigen::MatrixXd>> buffer_observations(Index n) {
+    for (Index i = 0; i < n; ++i) {
+      held_obs_.col(i) = buffer_.observation(i);
+      held_act_.col(i) = buffer_.action(i);
+    }
+    return {held_obs_.leftCols(n), held_act_.leftCols(n)};
+  }
+
+  GPAccelerationConfig config_;
+  Model model_;
+  ImaginaryRollout<Env, Scalar> rollout_;
+  ReplayBuffer<double> buffer_;
+  ReplayBuffer<Scalar> imaginary_;
+  Pcg64 rng_;
+  Eigen::MatrixXd starts_;
+  ReplayBatch<Scalar> start_batch_;
+  Eigen::MatrixXd predicted_;
+  Eigen::RowVectorXd predicted_reward_;
+  Eigen::MatrixXd held_obs_, held_act_;
+  std::vector<Index> order_;
+  Index steps_since_rollout_ = 0;
+  GPAccelerationStats stats_;
+};
+
+}  // namespace pggpm::rl

@@ -1,0 +1,274 @@
+#pragma once
+// Imaginary rollouts (paper Algorithm 2, lines 13–15; SPEC.md §3; facts.md §5.4): from a
+// batch of real start observations, act with the current actor plus exploration noise,
+// let a model predict the next observation (and the reward, unless the environment's
+// known reward is used), and store every imagined transition in a replay buffer (R_gp).
+//
+//   x_0 ← starts                                  (n branches, S×n)
+//   for t = 0 .. k−1, over the branches still alive:
+//     a_t ← clip(π(x_t) + σ ⊙ ε, low, high)        ε ~ N(0, I), one draw per branch and
+//                                                  action dimension, branch order
+//     (m, v, r̂, w) ← M.predict(x_t, a_t)          mean / variance of x_{t+1} and r
+//     stop the branch (store nothing) if v > max_variance or (reward model) w >
+//       max_variance, or the prediction is not finite
+//     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
+//     r_t ← Env::reward(x_t, a_t) (known reward)  or r̂ (+ √w ε'' when sampling)
+//     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = false)}
+//
+// Imagined transitions are never terminal (Pendulum never terminates; an environment that
+// can terminate would need a termination model, which the paper does not have).
+//
+// Precision. The replay buffer stores `Scalar` (float by default). Actions and predicted
+// observations are rounded to Scalar before they are used, so the stored transition is
+// exactly the one that was simulated and the next step starts from exactly the stored s'.
+//
+// The Model concept (`is_rollout_model_v<M, S, A>`), minimal so that a test can plug in
+// the true dynamics and the GP model plugs in through a thin adapter:
+//
+//   void predict(const Eigen::Ref<const Eigen::MatrixXd>& observations,   // S×n
+//                const Eigen::Ref<const Eigen::MatrixXd>& actions,        // A×n
+//                Eigen::Ref<Eigen::MatrixXd> next_mean,                   // S×n, always
+//                Eigen::Ref<Eigen::RowVectorXd> next_variance,            // 1×n or 1×0
+//                Eigen::Ref<Eigen::RowVectorXd> reward_mean,              // 1×n or 1×0
+//                Eigen::Ref<Eigen::RowVectorXd> reward_variance);         // 1×n or 1×0
+//
+// An output with zero columns is not wanted (the model may skip that work). Variances
+// are the predictive variance of each output (one value per input: a GP whose outputs
+// share a kernel has one latent variance per input); the model decides whether the
+// observation noise is included. predict() must not allocate for the rollout to be
+// allocation-free.
+//
+// The actor is any callable `actor(const Eigen::Ref<const Eigen::MatrixXd>& obs (S×n),
+// Eigen::Ref<Eigen::MatrixXd> actions (A×n))`; `DDPGActor` adapts rl::DDPG's batched
+// actor to it (float networks, chunked to the network's batch capacity).
+//
+// run() allocates nothing after construction (given an allocation-free model and actor).
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <utility>
+
+#include "pggpm/core/assert.hpp"
+#include "pggpm/core/rng.hpp"
+#include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/replay_buffer.hpp"
+
+namespace pggpm::rl {
+
+namespace detail {
+template <class M, class = void>
+struct has_rollout_predict : std::false_type {};
+template <class M>
+struct has_rollout_predict<
+    M, std::void_t<decltype(std::declval<M&>().predict(
+           std::declval<const Eigen::Ref<const Eigen::MatrixXd>&>(),
+           std::declval<const Eigen::Ref<const Eigen::MatrixXd>&>(), std::declval<Eigen::Ref<Eigen::MatrixXd>>(),
+           std::declval<Eigen::Ref<Eigen::RowVectorXd>>(), std::declval<Eigen::Ref<Eigen::RowVectorXd>>(),
+           std::declval<Eigen::Ref<Eigen::RowVectorXd>>()))>> : std::true_type {};
+}  // namespace detail
+
+/// True when M provides the batched predict() of the Model concept above.
+template <class M>
+inline constexpr bool is_rollout_model_v = detail::has_rollout_predict<M>::value;
+
+/// Settings of one batch of k-step rollouts. Defaults: the measured PGGPM defaults (see
+/// GPAccelerationConfig, which forwards its fields here).
+struct ImaginaryRolloutConfig {
+  /// k, model steps per branch. MBPO uses k = 1 on InvertedPendulum (facts.md §3.4);
+  /// "shallow rollouts, because model error compounds" (SPEC §3).
+  int horizon = 1;
+  /// Exploration noise σ as a fraction of the action half-range (as TrainingConfig's
+  /// noise_sigma): 0.1, rl-zoo Pendulum / cleanrl.
+  double noise_sigma = 0.1;
+  /// Sample the predicted observation (and reward) from the predictive Gaussian instead
+  /// of using the mean. The paper does not say; the mean is the default.
+  bool sample_predictions = false;
+  /// Use the environment's known reward Env::reward(s, a) instead of the model's (the
+  /// paper learns a reward GP; facts.md §5.4 suggests the analytic reward for ablation).
+  bool known_reward = true;
+  /// A branch stops (the transition is dropped) when a predictive variance exceeds this
+  /// bound. ∞: never.
+  double max_variance = std::numeric_limits<double>::infinity();
+  /// Map predictions back to valid observations with Env::project_observation
+  /// (cos² + sin² = 1, |θ̇| ≤ 8 for Pendulum).
+  bool project = true;
+
+  void validate() const {
+    PGGPM_ENSURE(horizon >= 1 && horizon <= 1000, "ImaginaryRolloutConfig.horizon must be in [1, 1000] (got %d)",
+                 horizon);
+    PGGPM_ENSURE(noise_sigma >= 0 && std::isfinite(noise_sigma),
+                 "ImaginaryRolloutConfig.noise_sigma must be finite and >= 0 (got %g)", noise_sigma);
+    PGGPM_ENSURE(max_variance > 0 && !std::isnan(max_variance),
+                 "ImaginaryRolloutConfig.max_variance must be > 0 (got %g)", max_variance);
+  }
+};
+
+/// What one run() did.
+struct RolloutStats {
+  std::uint64_t transitions = 0;       ///< imagined transitions stored
+  std::uint64_t stopped_variance = 0;  ///< branches stopped by the variance bound
+  std::uint64_t stopped_invalid = 0;   ///< branches stopped by a non-finite prediction
+};
+
+/// k-step model rollouts for environment Env (needs Env::reward and
+/// Env::project_observation), storing into a ReplayBuffer<Scalar>.
+template <class Env, class Scalar = float>
+class ImaginaryRollout {
+ public:
+  static constexpr int S = Env::kObservationDim;
+  static constexpr int A = Env::kActionDim;
+  using Observation = typename Env::Observation;
+  using Action = typename Env::Action;
+  using Index = Eigen::Index;
+
+  /// Buffers for up to `max_branches` start states per run().
+  ImaginaryRollout(const ImaginaryRolloutConfig& config, const Eigen::VectorXd& action_low,
+                   const Eigen::VectorXd& action_high, Index max_branches)
+      : config_((config.validate(), config)), max_branches_(max_branches) {
+    PGGPM_ENSURE(action_low.size() == A && action_high.size() == A,
+                 "ImaginaryRollout: action bounds have %lld/%lld entries, the environment has %d",
+                 static_cast<long long>(action_low.size()), static_cast<long long>(action_high.size()), A);
+    PGGPM_ENSURE(action_low.allFinite() && action_high.allFinite() && (action_high.array() > action_low.array()).all(),
+                 "ImaginaryRollout: action bounds must be finite with high > low");
+    PGGPM_ENSURE(max_branches >= 1, "ImaginaryRollout: max_branches must be at least 1 (got %lld)",
+                 static_cast<long long>(max_branches));
+    low_ = action_low;
+    high_ = action_high;
+    sigma_ = config.noise_sigma * (action_high - action_low) / 2;
+    x_ = Eigen::MatrixXd::Zero(S, max_branches);
+    a_ = Eigen::MatrixXd::Zero(A, max_branches);
+    next_ = Eigen::MatrixXd::Zero(S, max_branches);
+    next_var_ = Eigen::RowVectorXd::Zero(max_branches);
+    reward_ = Eigen::RowVectorXd::Zero(max_branches);
+    reward_var_ = Eigen::RowVectorXd::Zero(max_branches);
+  }
+
+  const ImaginaryRolloutConfig& config() const { return config_; }
+  Index max_branches() const { return max_branches_; }
+
+  /// Rolls `model` forward config().horizon steps from each column of `starts` (S×n,
+  /// n ≤ max_branches()), acting with `actor`, drawing noise (and samples) from `rng`,
+  /// and adds every imagined transition to `out`, step-major (all branches' first
+  /// transitions, then the second ones, ...; branch order kept).
+  template <class Model, class Actor>
+  RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
+                   ReplayBuffer<Scalar>& out) {
+    static_assert(is_rollout_model_v<Model>, "Model must provide the batched predict() of imaginary_rollout.hpp");
+    PGGPM_ENSURE(starts.rows() == S && starts.cols() <= max_branches_,
+                 "ImaginaryRollout::run: starts are %lldx%lld, expected %d rows and at most %lld columns",
+                 static_cast<long long>(starts.rows()), static_cast<long long>(starts.cols()), S,
+                 static_cast<long long>(max_branches_));
+    PGGPM_ENSURE(out.observation_dim() == S && out.action_dim() == A,
+                 "ImaginaryRollout::run: the replay buffer holds %lld/%lld-dimensional transitions, the environment "
+                 "%d/%d",
+                 static_cast<long long>(out.observation_dim()), static_cast<long long>(out.action_dim()), S, A);
+    PGGPM_ENSURE(starts.allFinite(), "ImaginaryRollout::run: start observations contain NaN or infinity");
+    RolloutStats stats;
+    Index alive = starts.cols();
+    for (Index j = 0; j < alive; ++j)
+      for (Index i = 0; i < S; ++i) x_(i, j) = to_scalar(starts(i, j));
+    const bool want_variance = config_.sample_predictions || std::isfinite(config_.max_variance);
+    const bool want_reward = !config_.known_reward;
+    for (int t = 0; t < config_.horizon && alive > 0; ++t) {
+      // Act: π(x) + noise, clipped, rounded to the stored precision.
+      actor(x_.leftCols(alive), a_.leftCols(alive));
+      for (Index j = 0; j < alive; ++j)
+        for (Index i = 0; i < A; ++i) {
+          double a = a_(i, j);
+          if (sigma_[i] > 0) a += sigma_[i] * rng.normal();
+          a_(i, j) = to_scalar(std::min(std::max(a, low_[i]), high_[i]));
+        }
+      // Predict.
+      model.predict(x_.leftCols(alive), a_.leftCols(alive), next_.leftCols(alive),
+                    next_var_.leftCols(want_variance ? alive : 0), reward_.leftCols(want_reward ? alive : 0),
+                    reward_var_.leftCols(want_reward && want_variance ? alive : 0));
+      // Finish each branch's transition, store it, and compact the surviving branches.
+      Index kept = 0;
+      for (Index j = 0; j < alive; ++j) {
+        if (want_variance) {
+          const bool too_uncertain =
+              next_var_[j] > config_.max_variance || (want_reward && reward_var_[j] > config_.max_variance);
+          if (too_uncertain) {
+            ++stats.stopped_variance;
+            continue;
+          }
+        }
+        Observation s, s_next;
+        Action a;
+        for (Index i = 0; i < S; ++i) {
+          s[i] = x_(i, j);
+          double m = next_(i, j);
+          if (config_.sample_predictions) m += std::sqrt(std::max(next_var_[j], 0.0)) * rng.normal();
+          s_next[i] = m;
+        }
+        for (Index i = 0; i < A; ++i) a[i] = a_(i, j);
+        double r;
+        if (want_reward) {
+          r = reward_[j];
+          if (config_.sample_predictions) r += std::sqrt(std::max(reward_var_[j], 0.0)) * rng.normal();
+        } else {
+          r = Env::reward(s, a);
+        }
+        if (!s_next.allFinite() || !std::isfinite(r)) {
+          ++stats.stopped_invalid;
+          continue;
+        }
+        if (config_.project) Env::project_observation(s_next);
+        for (Index i = 0; i < S; ++i) s_next[i] = to_scalar(s_next[i]);
+        out.add(s, a, r, s_next, false);
+        ++stats.transitions;
+        for (Index i = 0; i < S; ++i) x_(i, kept) = s_next[i];
+        ++kept;
+      }
+      alive = kept;
+    }
+    return stats;
+  }
+
+ private:
+  static double to_scalar(double v) { return static_cast<double>(static_cast<Scalar>(v)); }
+
+  ImaginaryRolloutConfig config_;
+  Index max_branches_;
+  Eigen::VectorXd low_, high_, sigma_;
+  Eigen::MatrixXd x_, a_, next_;
+  Eigen::RowVectorXd next_var_, reward_, reward_var_;
+};
+
+/// rl::DDPG's deterministic batched actor as a rollout actor: converts to the agent's
+/// scalar and calls act_batch() in chunks of at most the network's batch capacity.
+template <class Scalar = float>
+class DDPGActor {
+ public:
+  explicit DDPGActor(DDPG<Scalar>& agent)
+      : agent_(&agent),
+        chunk_(agent.actor().max_batch()),
+        obs_(agent.observation_dim(), agent.actor().max_batch()),
+        act_(agent.action_dim(), agent.actor().max_batch()) {}
+
+  void operator()(const Eigen::Ref<const Eigen::MatrixXd>& observations, Eigen::Ref<Eigen::MatrixXd> actions) {
+    PGGPM_ENSURE(observations.rows() == agent_->observation_dim() && actions.rows() == agent_->action_dim() &&
+                     actions.cols() == observations.cols(),
+                 "DDPGActor: observations %lldx%lld and actions %lldx%lld do not match the agent (%lld, %lld)",
+                 static_cast<long long>(observations.rows()), static_cast<long long>(observations.cols()),
+                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
+                 static_cast<long long>(agent_->observation_dim()), static_cast<long long>(agent_->action_dim()));
+    for (Eigen::Index begin = 0; begin < observations.cols(); begin += chunk_) {
+      const Eigen::Index n = std::min(chunk_, observations.cols() - begin);
+      obs_.leftCols(n) = observations.middleCols(begin, n).template cast<Scalar>();
+      agent_->act_batch(obs_.leftCols(n), act_.leftCols(n));
+      actions.middleCols(begin, n) = act_.leftCols(n).template cast<double>();
+    }
+  }
+
+ private:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  DDPG<Scalar>* agent_;
+  Eigen::Index chunk_;
+  Matrix obs_, act_;
+};
+
+}  // namespace pggpm::rl
