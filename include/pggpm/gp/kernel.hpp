@@ -1,0 +1,122 @@
+#pragma once
+// Squared-exponential kernel (paper eq. 22) with one length-scale or one per input
+// dimension (ARD):
+//
+//   k(x, x') = α · exp(−½ Σ_d (x_d − x'_d)² / l_d²)
+//
+// α (signal variance) and the length-scales are runtime configuration. Scaling an input
+// dimension by s_d is the same as using the length-scale l_d / s_d, so input scaling and
+// ARD are two views of one thing for this (stationary) kernel.
+//
+// Points are stored as rows of an m × d column-major matrix, so each input dimension is
+// contiguous and one kernel column k(X, x) vectorises over the m points.
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "pggpm/core/assert.hpp"
+
+namespace pggpm::gp {
+
+struct SquaredExponentialConfig {
+  /// α > 0: prior variance of the latent function. Paper: 1 for both models.
+  double signal_variance = 1.0;
+  /// One entry (isotropic) or one per input dimension (ARD), each > 0.
+  /// Paper: 7 for the transition model, 4 for the reward model.
+  Eigen::VectorXd length_scales = Eigen::VectorXd::Constant(1, 7.0);
+
+  void validate(Eigen::Index input_dim) const {
+    PGGPM_ENSURE(std::isfinite(signal_variance) && signal_variance > 0.0 && signal_variance <= 1e12,
+                 "kernel: signal_variance must be in (0, 1e12], got %g", signal_variance);
+    PGGPM_ENSURE(length_scales.size() == 1 || length_scales.size() == input_dim,
+                 "kernel: %lld length-scales given; expected 1 (isotropic) or %lld (ARD, one per input)",
+                 static_cast<long long>(length_scales.size()), static_cast<long long>(input_dim));
+    for (Eigen::Index i = 0; i < length_scales.size(); ++i)
+      PGGPM_ENSURE(std::isfinite(length_scales[i]) && length_scales[i] >= 1e-6 && length_scales[i] <= 1e6,
+                   "kernel: length_scales[%lld] must be in [1e-6, 1e6], got %g", static_cast<long long>(i),
+                   length_scales[i]);
+  }
+};
+
+template <int InputDim, class Scalar = double>
+class SquaredExponentialKernel {
+ public:
+  using Input = Eigen::Matrix<Scalar, InputDim, 1>;
+  using Points = Eigen::Matrix<Scalar, Eigen::Dynamic, InputDim>;  // one point per row
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+  explicit SquaredExponentialKernel(const SquaredExponentialConfig& config, Eigen::Index input_dim = InputDim)
+      : config_(config) {
+    PGGPM_ENSURE(input_dim > 0 && (InputDim == Eigen::Dynamic || input_dim == InputDim),
+                 "kernel: input dimension %lld does not match the type's %d", static_cast<long long>(input_dim),
+                 InputDim);
+    config.validate(input_dim);
+    alpha_ = static_cast<Scalar>(config.signal_variance);
+    half_inv_l2_.resize(input_dim);
+    for (Eigen::Index d = 0; d < input_dim; ++d) {
+      const double l = config.length_scales.size() == 1 ? config.length_scales[0] : config.length_scales[d];
+      half_inv_l2_[d] = static_cast<Scalar>(0.5 / (l * l));
+    }
+  }
+
+  Eigen::Index input_dim() const { return half_inv_l2_.size(); }
+  const SquaredExponentialConfig& config() const { return config_; }
+  Scalar signal_variance() const { return alpha_; }
+  /// k(x, x) = α for every x.
+  Scalar diagonal() const { return alpha_; }
+
+  Scalar operator()(const Eigen::Ref<const Input>& a, const Eigen::Ref<const Input>& b) const {
+    return alpha_ * std::exp(-((a - b).array().square() * half_inv_l2_.array()).sum());
+  }
+
+  /// out[i] = k(points.row(i), x) for the first out.size() rows. Allocation-free.
+  void column(const Eigen::Ref<const Points>& points, const Eigen::Ref<const Input>& x,
+              Eigen::Ref<Vector> out) const {
+    PGGPM_ASSERT(points.rows() == out.size() && points.cols() == input_dim());
+    if (out.size() == 0) return;
+    out.setZero();
+    for (Eigen::Index d = 0; d < input_dim(); ++d)
+      out.array() += half_inv_l2_[d] * (points.col(d).array() - x[d]).square();
+    out.array() = alpha_ * (-out.array()).exp();
+  }
+
+  /// The m × m Gram matrix of the rows of `points` (allocates; not a hot path).
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> gram(const Eigen::Ref<const Points>& points) const {
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> K(points.rows(), points.rows());
+    for (Eigen::Index j = 0; j < points.rows(); ++j) {
+      const Input xj = points.row(j).transpose();
+      column(points, xj, K.col(j));
+    }
+    return K;
+  }
+
+  /// ∂k(a, b)/∂a = −k(a, b) · (a − b) / l².
+  void gradient_input(const Eigen::Ref<const Input>& a, const Eigen::Ref<const Input>& b,
+                      Eigen::Ref<Input> dk_da) const {
+    const Scalar k = (*this)(a, b);
+    dk_da = -2 * k * ((a - b).array() * half_inv_l2_.array()).matrix();
+  }
+
+  /// Gradient of k(a, b) with respect to the log hyper-parameters:
+  /// out[0] = ∂k/∂log α = k, out[1 + i] = ∂k/∂log l_i (one entry when isotropic).
+  void gradient_log_hyper(const Eigen::Ref<const Input>& a, const Eigen::Ref<const Input>& b,
+                          Eigen::Ref<Vector> out) const {
+    PGGPM_ENSURE(out.size() == 1 + config_.length_scales.size(), "kernel: gradient needs %lld entries, got %lld",
+                 static_cast<long long>(1 + config_.length_scales.size()), static_cast<long long>(out.size()));
+    const Scalar k = (*this)(a, b);
+    out[0] = k;
+    // ∂/∂log l of −(a−b)²/(2l²) is (a−b)²/l² = 2·(a−b)²·half_inv_l2.
+    const auto t = (2 * (a - b).array().square() * half_inv_l2_.array()).eval();
+    if (config_.length_scales.size() == 1)
+      out[1] = k * t.sum();
+    else
+      out.tail(input_dim()) = k * t.matrix();
+  }
+
+ private:
+  SquaredExponentialConfig config_;
+  Scalar alpha_ = 1;
+  Eigen::Matrix<Scalar, InputDim, 1> half_inv_l2_;
+};
+
+}  // namespace pggpm::gp
