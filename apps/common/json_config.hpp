@@ -1,0 +1,263 @@
+#pragma once
+// One flat table of named settings shared by a JSON config file, the command line and the
+// resolved-config output:
+//
+//   ConfigBinder b;
+//   b.bind("horizon", cfg.rollout.horizon, "model steps per branch (k)");
+//   b.bind_enum("fit_mode", cfg.fit_mode, {{"incremental", kIncremental}, {"rebuild", kRebuild}}, "...");
+//   b.apply_json_file(path);          // 1. the file (if any) over the defaults
+//   b.add_cli_options(app);            // 2. flags --horizon ... over the file (CLI11 parses
+//   app.parse(argc, argv);             //    into the same variables, so only given flags win)
+//   b.to_json()                        // 3. the resolved configuration
+//
+// JSON keys are the flag names without "--". Unknown keys, wrong types (a string for a
+// number, a fraction for an integer, an out-of-range integer, a non-boolean for a bool,
+// an unknown enum name) and malformed files are errors naming the key (std::invalid_argument).
+// find_config_path() extracts "--config FILE" / "--config=FILE" before CLI11 runs.
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace pggpm::apps {
+
+/// JSON numbers cannot be infinite: infinities are written as the strings "inf"/"-inf"
+/// (which bind() reads back) and NaN as null.
+inline nlohmann::json json_number(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return nullptr;
+  return v;
+}
+
+class ConfigBinder {
+ public:
+  using Json = nlohmann::json;
+
+  /// Binds a number, bool, string or vector of numbers to `name`.
+  template <class T>
+  void bind(const std::string& name, T& value, const std::string& help) {
+    Field f;
+    f.name = name;
+    f.help = help;
+    f.from_json = [&value, name](const Json& j) { value = convert<T>(j, name); };
+    f.to_json = [&value]() {
+      if constexpr (std::is_floating_point_v<T>) return json_number(static_cast<double>(value));
+      else return Json(value);
+    };
+    f.add_cli = [&value, name, help](CLI::App& app) {
+      if constexpr (std::is_same_v<T, bool>) {
+        app.add_option("--" + name, value, help + " (true/false)")->capture_default_str();
+      } else {
+        app.add_option("--" + name, value, help)->capture_default_str();
+      }
+    };
+    add(std::move(f));
+  }
+
+  /// Binds an enum by name: `names` maps the accepted strings to values.
+  template <class E>
+  void bind_enum(const std::string& name, E& value, const std::vector<std::pair<std::string, E>>& names,
+                 const std::string& help) {
+    Field f;
+    f.name = name;
+    f.help = help;
+    f.from_json = [&value, name, names](const Json& j) {
+      if (!j.is_string()) throw std::invalid_argument("config key '" + name + "': expected a string, got " + kind(j));
+      for (const auto& [s, e] : names)
+        if (s == j.get<std::string>()) {
+          value = e;
+          return;
+        }
+      throw std::invalid_argument("config key '" + name + "': unknown value '" + j.get<std::string>() +
+                                  "' (expected " + joined(names) + ")");
+    };
+    f.to_json = [&value, names]() {
+      for (const auto& [s, e] : names)
+        if (e == value) return Json(s);
+      return Json(nullptr);
+    };
+    f.add_cli = [&value, name, names, help](CLI::App& app) {
+      std::map<std::string, E> m(names.begin(), names.end());
+      std::string current;
+      for (const auto& [s, e] : names)
+        if (e == value) current = s;
+      app.add_option("--" + name, value, help + " (" + joined(names) + ")")
+          ->transform(CLI::CheckedTransformer(m))
+          ->default_str(current);
+    };
+    add(std::move(f));
+  }
+
+  /// Sets every key of a JSON object (a subset of the bound names).
+  void apply_json(const Json& j) {
+    if (!j.is_object()) throw std::invalid_argument("config: the top level must be a JSON object, got " + kind(j));
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      auto f = index_.find(it.key());
+      if (f == index_.end()) throw std::invalid_argument("config: unknown key '" + it.key() + "'");
+      fields_[f->second].from_json(it.value());
+    }
+  }
+
+  void apply_json_text(const std::string& text, const std::string& what = "config") {
+    Json j;
+    try {
+      j = Json::parse(text);
+    } catch (const Json::parse_error& e) {
+      throw std::invalid_argument(what + ": not valid JSON: " + e.what());
+    }
+    apply_json(j);
+  }
+
+  void apply_json_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::invalid_argument("config file '" + path + "' cannot be opened");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    try {
+      apply_json_text(ss.str(), "config file '" + path + "'");
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      if (m.rfind("config file", 0) == 0) throw;
+      throw std::invalid_argument("config file '" + path + "': " + m);
+    }
+  }
+
+  /// Adds one CLI11 option per bound name ("--name"), writing into the same variables.
+  void add_cli_options(CLI::App& app, const std::string& group = "Configuration") const {
+    for (const Field& f : fields_) {
+      f.add_cli(app);
+      app.get_option("--" + f.name)->group(group);
+    }
+  }
+
+  /// The current values, in binding order (nlohmann's object sorts keys on output).
+  Json to_json() const {
+    Json j = Json::object();
+    for (const Field& f : fields_) j[f.name] = f.to_json();
+    return j;
+  }
+
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const Field& f : fields_) out.push_back(f.name);
+    return out;
+  }
+
+ private:
+  struct Field {
+    std::string name, help;
+    std::function<void(const Json&)> from_json;
+    std::function<Json()> to_json;
+    std::function<void(CLI::App&)> add_cli;
+  };
+
+  void add(Field f) {
+    if (index_.count(f.name)) throw std::logic_error("config key '" + f.name + "' bound twice");
+    index_[f.name] = fields_.size();
+    fields_.push_back(std::move(f));
+  }
+
+  static std::string kind(const Json& j) {
+    if (j.is_null()) return "null";
+    if (j.is_boolean()) return "a boolean";
+    if (j.is_number_integer()) return "an integer";
+    if (j.is_number()) return "a number";
+    if (j.is_string()) return "a string";
+    if (j.is_array()) return "an array";
+    return "an object";
+  }
+
+  template <class E>
+  static std::string joined(const std::vector<std::pair<std::string, E>>& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : "|") + n.first;
+    return s;
+  }
+
+  template <class T>
+  static T convert(const Json& j, const std::string& name) {
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!j.is_boolean()) throw std::invalid_argument("config key '" + name + "': expected a boolean, got " + kind(j));
+      return j.get<bool>();
+    } else if constexpr (std::is_integral_v<T>) {
+      if (j.is_number_float()) {
+        const double d = j.get<double>();
+        if (!(std::floor(d) == d)) throw std::invalid_argument("config key '" + name + "': expected an integer, got " +
+                                                               j.dump());
+      }
+      if (!j.is_number()) throw std::invalid_argument("config key '" + name + "': expected an integer, got " + kind(j));
+      if (j.is_number_unsigned()) {
+        const auto u = j.get<std::uint64_t>();
+        if (u > static_cast<std::uint64_t>(std::numeric_limits<T>::max()))
+          throw std::invalid_argument("config key '" + name + "': " + j.dump() + " is out of range");
+        return static_cast<T>(u);
+      }
+      if (j.is_number_integer()) {
+        const auto i = j.get<std::int64_t>();
+        if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+            (i > 0 && static_cast<std::uint64_t>(i) > static_cast<std::uint64_t>(std::numeric_limits<T>::max())))
+          throw std::invalid_argument("config key '" + name + "': " + j.dump() + " is out of range");
+        return static_cast<T>(i);
+      }
+      const double d = j.get<double>();
+      if (d < static_cast<double>(std::numeric_limits<T>::min()) ||
+          d > static_cast<double>(std::numeric_limits<T>::max()))
+        throw std::invalid_argument("config key '" + name + "': " + j.dump() + " is out of range");
+      return static_cast<T>(d);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (j.is_string()) {  // JSON has no infinity: accept the strings "inf" / "-inf"
+        const std::string s = j.get<std::string>();
+        if (s == "inf" || s == "infinity") return std::numeric_limits<T>::infinity();
+        if (s == "-inf" || s == "-infinity") return -std::numeric_limits<T>::infinity();
+      }
+      if (!j.is_number()) throw std::invalid_argument("config key '" + name + "': expected a number, got " + kind(j));
+      return j.get<T>();
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (!j.is_string()) throw std::invalid_argument("config key '" + name + "': expected a string, got " + kind(j));
+      return j.get<std::string>();
+    } else {
+      // std::vector<number>
+      if (!j.is_array()) throw std::invalid_argument("config key '" + name + "': expected an array, got " + kind(j));
+      T out;
+      for (std::size_t i = 0; i < j.size(); ++i)
+        out.push_back(convert<typename T::value_type>(j[i], name + "[" + std::to_string(i) + "]"));
+      return out;
+    }
+  }
+
+  std::vector<Field> fields_;
+  std::map<std::string, std::size_t> index_;
+};
+
+/// "--config FILE" or "--config=FILE" in argv (the last one wins), if present.
+inline std::optional<std::string> find_config_path(int argc, const char* const* argv,
+                                                   const std::string& flag = "--config") {
+  std::optional<std::string> path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == flag) {
+      if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a file name");
+      path = argv[++i];
+    } else if (a.rfind(flag + "=", 0) == 0) {
+      path = a.substr(flag.size() + 1);
+    } else if (a == "--") {
+      break;
+    }
+  }
+  return path;
+}
+
+
+}  // namespace pggpm::apps

@@ -1,0 +1,80 @@
+#include "summary.hpp"
+
+#include <gtest/gtest.h>
+
+namespace pggpm::apps {
+namespace {
+
+std::vector<EpisodeRow> curve(const std::string& algo, std::uint64_t seed, const std::vector<double>& evals) {
+  std::vector<EpisodeRow> rows;
+  for (std::size_t k = 0; k < evals.size(); ++k) {
+    EpisodeRow r;
+    r.algorithm = algo;
+    r.seed = seed;
+    r.episode = k + 1;
+    r.env_steps = 200 * (k + 1);
+    r.eval_mean = evals[k];
+    r.wall_seconds = 10.0 * static_cast<double>(k + 1);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(Percentile, MatchesNumpyLinear) {
+  // numpy.percentile([1, 2, 3, 4], [25, 50, 75]) = [1.75, 2.5, 3.25]
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 25), 1.75);
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 50), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({4, 1, 3, 2}, 75), 3.25);
+  EXPECT_DOUBLE_EQ(percentile({5}, 75), 5);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(percentile({1, 2, inf}, 50), 2);
+  EXPECT_TRUE(std::isinf(percentile({1, inf, inf}, 50)));
+  EXPECT_TRUE(std::isnan(percentile({}, 50)));
+}
+
+TEST(Summary, EpisodesToThresholdMedianIQRAndFinal) {
+  std::vector<EpisodeRow> rows;
+  auto add = [&rows](std::vector<EpisodeRow> r) { rows.insert(rows.end(), r.begin(), r.end()); };
+  add(curve("pggpm", 0, {-900, -199, -300, -150}));  // reaches at 2 (≥ −200 counts, later dips ignored)
+  add(curve("pggpm", 1, {-200, -180, -170, -160}));  // at 1 (exactly the threshold)
+  add(curve("pggpm", 2, {-900, -800, -700, -190}));  // at 4
+  add(curve("ddpg", 0, {-1200, -900, -600, -400}));  // never
+  add(curve("ddpg", 1, {-1200, -900, -199, -150}));  // at 3
+  const Summary s = summarize(rows, -200);
+  ASSERT_EQ(s.algorithms.size(), 2u);
+  const AlgorithmSummary& d = s.algorithms[0];
+  const AlgorithmSummary& p = s.algorithms[1];
+  EXPECT_EQ(d.algorithm, "ddpg");
+  EXPECT_EQ(p.algorithm, "pggpm");
+  EXPECT_EQ(p.reached, 3u);
+  EXPECT_EQ(*p.seeds[0].episodes_to_threshold, 2u);
+  EXPECT_EQ(*p.seeds[1].episodes_to_threshold, 1u);
+  EXPECT_EQ(*p.seeds[2].episodes_to_threshold, 4u);
+  EXPECT_EQ(*p.seeds[2].steps_to_threshold, 800u);
+  EXPECT_DOUBLE_EQ(*p.seeds[2].wall_seconds_to_threshold, 40.0);
+  EXPECT_DOUBLE_EQ(p.median_episodes, 2);     // {1, 2, 4}
+  EXPECT_DOUBLE_EQ(p.q25_episodes, 1.5);
+  EXPECT_DOUBLE_EQ(p.q75_episodes, 3);
+  EXPECT_DOUBLE_EQ(p.median_wall_seconds, 20);
+  EXPECT_DOUBLE_EQ(p.final_eval_mean, (-150.0 - 160.0 - 190.0) / 3.0);
+  EXPECT_DOUBLE_EQ(p.final_eval_median, -160);
+  EXPECT_EQ(d.reached, 1u);
+  EXPECT_FALSE(d.seeds[0].episodes_to_threshold.has_value());
+  EXPECT_TRUE(std::isinf(d.median_episodes));  // {3, ∞}: median ∞
+  EXPECT_TRUE(std::isinf(d.q25_episodes));     // numpy: 3 + 0.25·(∞ − 3) = ∞
+  EXPECT_DOUBLE_EQ(d.final_eval_std, 125);
+
+  const nlohmann::json j = summary_json(s);
+  EXPECT_EQ(j["threshold"], -200.0);
+  EXPECT_EQ(j["algorithms"][0]["episodes_to_threshold"]["median"], "inf");
+  EXPECT_EQ(j["algorithms"][1]["episodes_to_threshold"]["median"], 2.0);
+  EXPECT_TRUE(j["algorithms"][0]["per_seed"][0]["episodes_to_threshold"].is_null());
+  EXPECT_EQ(j["algorithms"][1]["per_seed"][2]["steps_to_threshold"], 800);
+  const std::string table = summary_table(s);
+  EXPECT_NE(table.find("pggpm"), std::string::npos);
+  EXPECT_NE(table.find("2.0 [1.5, 3.0]"), std::string::npos) << table;
+  EXPECT_NE(table.find("never [never, never]"), std::string::npos) << table;
+}
+
+}  // namespace
+}  // namespace pggpm::apps

@@ -1,0 +1,289 @@
+#include "pggpm/rl/gp_acceleration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "pendulum_models.hpp"
+#include "pggpm/envs/pendulum.hpp"
+
+namespace pggpm::rl {
+namespace {
+
+using envs::Pendulum;
+using test::TruePendulumModel;
+using Acceleration = GPAcceleration<Pendulum, TruePendulumModel>;
+
+const Eigen::VectorXd kLow = Eigen::VectorXd::Constant(1, -2.0);
+const Eigen::VectorXd kHigh = Eigen::VectorXd::Constant(1, 2.0);
+
+struct Policy {
+  void operator()(const Eigen::Ref<const Eigen::MatrixXd>& obs, Eigen::Ref<Eigen::MatrixXd> act) const {
+    for (Eigen::Index j = 0; j < obs.cols(); ++j) act(0, j) = -1.5 * obs(1, j) - 0.2 * obs(2, j);
+  }
+};
+
+GPAccelerationConfig small_config() {
+  GPAccelerationConfig c;
+  c.model_buffer_size = 50;
+  c.rollout_interval = 10;
+  c.rollout_batch = 8;
+  c.rollout.horizon = 2;
+  c.imaginary_capacity = 5000;
+  return c;
+}
+
+// Real steps of a Pendulum with a fixed policy; each is given to `acc` (B) and to R,
+// with reward +5 (impossible for Pendulum) so that real and imagined samples can be told
+// apart.
+struct Driver {
+  Pendulum env;
+  Pendulum::Observation s;
+  ReplayBuffer<float> real{3, 1, 10000};
+  std::uint64_t imagined = 0;
+  explicit Driver(std::uint64_t seed) { s = env.reset(seed); }
+  template <class Acc>
+  void step(Acc& acc, bool rollout = true) {
+    Pendulum::Action a(std::sin(0.1 * static_cast<double>(real.added())));
+    const auto r = env.step(a);
+    real.add(s, a, 5.0, r.observation, false);
+    acc.on_real_transition(s, a, r.reward, r.observation);
+    if (rollout) imagined += acc.maybe_rollout(Policy{}, real);
+    s = r.done() ? env.reset() : r.observation;
+  }
+};
+
+TEST(GPAcceleration, NoRolloutsUntilAModelExistsThenEveryNSteps) {
+  Acceleration acc(small_config(), TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  for (int i = 0; i < 60; ++i) d.step(acc);  // B reaches 50 but fitting waits for the episode end
+  EXPECT_FALSE(acc.has_model());
+  EXPECT_EQ(d.imagined, 0u);
+  EXPECT_EQ(acc.model_buffer().size(), 60);
+  EXPECT_TRUE(acc.on_episode_end());
+  EXPECT_TRUE(acc.has_model());
+  EXPECT_EQ(acc.model().samples, 60u);
+  EXPECT_EQ(acc.model_buffer().size(), 0);
+  EXPECT_EQ(acc.stats().fits, 1u);
+  // The step counter already passed N: the very next step rolls out, then every 10th.
+  std::vector<int> rollout_steps;
+  for (int i = 0; i < 35; ++i) {
+    const auto before = d.imagined;
+    d.step(acc);
+    if (d.imagined != before) {
+      rollout_steps.push_back(i);
+      EXPECT_EQ(d.imagined - before, 16u);  // 8 branches × k = 2, nothing stopped
+    }
+  }
+  EXPECT_EQ(rollout_steps, (std::vector<int>{0, 10, 20, 30}));
+  EXPECT_EQ(acc.stats().imaginary_samples, 64u);
+  EXPECT_EQ(acc.imaginary_replay().size(), 64);
+  EXPECT_EQ(acc.stats().rollout_batches, 4u);
+  // Imagined transitions start from real states (from R) and are scored by the known reward.
+  for (Eigen::Index i = 0; i < acc.imaginary_replay().size(); ++i) {
+    EXPECT_LE(acc.imaginary_replay().reward(i), 0.0f);
+    EXPECT_FALSE(acc.imaginary_replay().terminated(i));
+  }
+}
+
+TEST(GPAcceleration, FitWhenFullMidEpisode) {
+  GPAccelerationConfig c = small_config();
+  c.fit_at_episode_end = false;
+  Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  for (int i = 0; i < 49; ++i) d.step(acc);
+  EXPECT_FALSE(acc.has_model());
+  d.step(acc);
+  EXPECT_TRUE(acc.has_model());
+  EXPECT_EQ(acc.model().samples, 50u);
+  EXPECT_FALSE(acc.on_episode_end());
+}
+
+TEST(GPAcceleration, RebuildResetsTheModelIncrementalKeepsIt) {
+  for (ModelFitMode mode : {ModelFitMode::kRebuild, ModelFitMode::kIncremental}) {
+    GPAccelerationConfig c = small_config();
+    c.fit_mode = mode;
+    c.fit_at_episode_end = false;
+    Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+    Driver d(3);
+    for (int i = 0; i < 150; ++i) d.step(acc, false);
+    EXPECT_EQ(acc.stats().fits, 3u);
+    if (mode == ModelFitMode::kRebuild) {
+      EXPECT_EQ(acc.model().samples, 50u);
+      EXPECT_EQ(acc.model().resets, 3u);
+    } else {
+      EXPECT_EQ(acc.model().samples, 150u);
+      EXPECT_EQ(acc.model().resets, 0u);
+    }
+    EXPECT_EQ(acc.transition_basis_size(), static_cast<Eigen::Index>(acc.model().samples));
+  }
+}
+
+TEST(GPAcceleration, FitsBInARandomOrder) {
+  GPAccelerationConfig c = small_config();
+  c.model_buffer_size = 100;
+  TruePendulumModel model;
+  model.added_rewards.reserve(100);
+  Acceleration acc(c, std::move(model), kLow, kHigh, Pcg64(4));
+  Driver d(3);
+  std::vector<double> in_order;
+  for (int i = 0; i < 100; ++i) {
+    d.step(acc, false);
+    in_order.push_back(acc.model_buffer().reward(i));
+  }
+  acc.on_episode_end();
+  const std::vector<double>& added = acc.model().added_rewards;
+  ASSERT_EQ(added.size(), 100u);
+  EXPECT_NE(added, in_order);
+  std::vector<double> a = added, b = in_order;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);  // a permutation of B
+}
+
+// A model that predicts s' = 0 and r = 0, so its one-step error on B is the mean square of B.
+struct ZeroModel : TruePendulumModel {
+  void predict(const Eigen::Ref<const Eigen::MatrixXd>&, const Eigen::Ref<const Eigen::MatrixXd>&,
+               Eigen::Ref<Eigen::MatrixXd> next, Eigen::Ref<Eigen::RowVectorXd> next_var,
+               Eigen::Ref<Eigen::RowVectorXd> reward, Eigen::Ref<Eigen::RowVectorXd> reward_var) {
+    next.setZero();
+    next_var.setZero();
+    reward.setZero();
+    reward_var.setZero();
+  }
+};
+
+TEST(GPAcceleration, RecordsTheHeldOutOneStepErrorBeforeEachFit) {
+  GPAccelerationConfig c = small_config();
+  c.fit_at_episode_end = false;
+  GPAcceleration<Pendulum, ZeroModel> acc(c, ZeroModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  for (int i = 0; i < 50; ++i) d.step(acc, false);
+  EXPECT_TRUE(std::isnan(acc.stats().holdout_observation_mse));  // no model before the first fit
+  double obs_sq = 0, rew_sq = 0;
+  for (int i = 0; i < 50; ++i) {
+    d.step(acc, false);
+    if (i < 49) {
+      obs_sq += acc.model_buffer().next_observation(i).squaredNorm();
+      rew_sq += acc.model_buffer().reward(i) * acc.model_buffer().reward(i);
+    } else {
+      // The 50th step filled B and fitted; recompute from R's copy of that transition.
+      const Eigen::Vector3d n = d.real.next_observation(99).cast<double>();
+      obs_sq += n.squaredNorm();
+      Pendulum p;  // its reward is the real one: recompute it from R's (s, a)
+      const Eigen::Vector3d s = d.real.observation(99).cast<double>();
+      p.set_state(std::atan2(s[1], s[0]), s[2]);
+      const double r = p.step(Pendulum::Action(d.real.action(99).cast<double>()(0))).reward;
+      rew_sq += r * r;
+    }
+  }
+  EXPECT_NEAR(acc.stats().holdout_observation_mse, obs_sq / 150.0, 1e-6);
+  EXPECT_NEAR(acc.stats().holdout_reward_mse, rew_sq / 50.0, 1e-3);
+}
+
+TEST(GPAcceleration, PerfectModelHasZeroHeldOutError) {
+  GPAccelerationConfig c = small_config();
+  c.fit_at_episode_end = false;
+  Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  for (int i = 0; i < 100; ++i) d.step(acc, false);
+  // s' of B came from the true (unrounded) θ, the model re-derives θ from float32 cos/sin.
+  EXPECT_LT(acc.stats().holdout_observation_mse, 1e-12);
+  EXPECT_LT(acc.stats().holdout_reward_mse, 1e-10);
+}
+
+TEST(GPAcceleration, MinibatchMixesRealAndImaginedByTheFraction) {
+  GPAccelerationConfig c = small_config();
+  c.imaginary_fraction = 0.25;
+  Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  ReplayBatch<float> batch(3, 1, 64);
+  Pcg64 rng(9);
+  for (int i = 0; i < 50; ++i) d.step(acc);
+  acc.sample_minibatch(d.real, rng, batch);  // R_gp empty: all real
+  EXPECT_EQ((batch.rewards.array() == 5.0f).count(), 64);
+  acc.on_episode_end();
+  for (int i = 0; i < 20; ++i) d.step(acc);
+  ASSERT_GT(acc.imaginary_replay().size(), 0);
+  acc.sample_minibatch(d.real, rng, batch);
+  EXPECT_EQ((batch.rewards.array() == 5.0f).count(), 48);  // 64 − round(0.25·64)
+}
+
+TEST(GPAcceleration, StartFromNextUsesTheNextObservation) {
+  GPAccelerationConfig c = small_config();
+  c.start_from_next = true;
+  c.rollout.horizon = 1;
+  Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  Driver d(3);
+  for (int i = 0; i < 50; ++i) d.step(acc, false);
+  acc.on_episode_end();
+  acc.rollout_now(Policy{}, d.real);
+  // Every imagined start is some real s' of R (and, for this trajectory, not its first s).
+  for (Eigen::Index i = 0; i < acc.imaginary_replay().size(); ++i) {
+    bool found = false;
+    for (Eigen::Index k = 0; k < d.real.size() && !found; ++k)
+      found = test::same3(acc.imaginary_replay().observation(i), d.real.next_observation(k));
+    EXPECT_TRUE(found) << i;
+  }
+}
+
+TEST(GPAcceleration, SaveLoadResumesBitForBit) {
+  GPAccelerationConfig c = small_config();
+  c.rollout.sample_predictions = true;
+  TruePendulumModel m;
+  m.variance = 1e-3;
+  Acceleration a(c, m, kLow, kHigh, Pcg64(1));
+  Driver da(3);
+  for (int i = 0; i < 120; ++i) {
+    da.step(a);
+    if (i % 60 == 59) a.on_episode_end();
+  }
+  const std::string saved = a.save();
+  Acceleration b(c, TruePendulumModel{}, kLow, kHigh, Pcg64(999));
+  b.load(saved);
+  EXPECT_EQ(b.save(), saved);
+  Driver db = da;  // the same real world
+  for (int i = 0; i < 70; ++i) {
+    da.step(a);
+    db.step(b);
+  }
+  a.on_episode_end();
+  b.on_episode_end();
+  EXPECT_EQ(a.save(), b.save());
+  EXPECT_GT(a.stats().imaginary_samples, 0u);
+
+  // Corrupt or mismatched records are refused and leave the component unchanged.
+  std::string corrupt = saved;
+  corrupt[corrupt.size() / 2] ^= 1;
+  const std::string before = b.save();
+  EXPECT_THROW(b.load(corrupt), Error);
+  GPAccelerationConfig other = c;
+  other.model_buffer_size = 51;
+  Acceleration d(other, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  EXPECT_THROW(d.load(saved), Error);
+  EXPECT_EQ(b.save(), before);
+}
+
+TEST(GPAcceleration, RejectsInvalidConfiguration) {
+  auto make = [](GPAccelerationConfig c) { Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1)); };
+  GPAccelerationConfig c = small_config();
+  c.model_buffer_size = 0;
+  EXPECT_THROW(make(c), Error);
+  c = small_config();
+  c.imaginary_fraction = 1.5;
+  EXPECT_THROW(make(c), Error);
+  c = small_config();
+  c.rollout_interval = 0;
+  EXPECT_THROW(make(c), Error);
+  c = small_config();
+  c.rollout.horizon = 0;
+  EXPECT_THROW(make(c), Error);
+  Acceleration acc(small_config(), TruePendulumModel{}, kLow, kHigh, Pcg64(1));
+  ReplayBuffer<float> real(3, 1, 10);
+  EXPECT_THROW(acc.rollout_now(Policy{}, real), Error);  // no model yet
+}
+
+}  // namespace
+}  // namespace pggpm::rl
