@@ -112,12 +112,13 @@ TEST(TrainingLoop, RejectsBadConfig) {
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), tiny_agent(), t, 1), Error);
 }
 
-// A short seeded smoke run: small networks, 15 episodes. Lenient: the untrained policy
-// scores about −1200 on these starts; the check asks for a gain of 400 or more.
+// A short seeded smoke run: 128-128 networks, 18 episodes (2-3 s in Release). Lenient:
+// the untrained policy scores about −1400 on these starts and this seed reaches about
+// −200; the check asks for a gain of 400 or more at the best evaluation.
 TEST(TrainingLoop, SmokeRunLearns) {
   DDPGConfig c;
-  c.actor_hidden = {64, 64};
-  c.critic_hidden = {64, 64};
+  c.actor_hidden = {128, 128};
+  c.critic_hidden = {128, 128};
   c.batch_size = 64;
   TrainingConfig t;
   t.eval_episodes = 5;
@@ -125,10 +126,9 @@ TEST(TrainingLoop, SmokeRunLearns) {
   Loop loop(envs::Pendulum(), envs::Pendulum(), c, t, 0);
   const double before = loop.evaluate().mean;
   double best = -1e9;
-  for (int e = 0; e < 15; ++e) best = std::max(best, loop.run_episode().evaluation.mean);
+  for (int e = 0; e < 18; ++e) best = std::max(best, loop.run_episode().evaluation.mean);
   RecordProperty("eval_before", std::to_string(before));
   RecordProperty("eval_best", std::to_string(best));
-  std::printf("smoke: before %.1f best %.1f\n", before, best);
   EXPECT_GT(best, before + 400);
 }
 

@@ -6,7 +6,7 @@
 //   g ← g + λ θ       L2 weight decay (Adam's, not AdamW's)
 //   m ← β₁ m + (1−β₁) g,   v ← β₂ v + (1−β₂) g²,   t ← t + 1
 //   θ ← θ − (α / (1−β₁ᵗ)) · m / (√v / √(1−β₂ᵗ) + ε)
-// One flat vector per network, so a step is one loop; it allocates nothing.
+// One flat vector per network, so a step is a few vector passes; it allocates nothing.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -76,16 +76,21 @@ class Adam {
     const Scalar step_size = static_cast<Scalar>(config_.learning_rate / bc1);
     const Scalar inv_sqrt_bc2 = static_cast<Scalar>(1.0 / std::sqrt(bc2));
     const Scalar eps = static_cast<Scalar>(config_.epsilon);
-    Scalar* p = parameters.data();
-    const Scalar* g = gradient.data();
-    Scalar* m = m_.data();
-    Scalar* v = v_.data();
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Scalar gi = clip * g[i] + wd * p[i];
-      m[i] = b1 * m[i] + one_b1 * gi;
-      v[i] = b2 * v[i] + one_b2 * gi * gi;
-      p[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
+    // Eigen array expressions (vectorised sqrt and division; a plain loop calling
+    // std::sqrt is not vectorised without -fno-math-errno).
+    auto p = parameters.array();
+    auto m = m_.array();
+    auto v = v_.array();
+    if (clip == Scalar(1) && wd == Scalar(0)) {
+      const auto g = gradient.array();
+      m = b1 * m + one_b1 * g;
+      v = b2 * v + one_b2 * g.square();
+    } else {
+      const auto g = clip * gradient.array() + wd * p;
+      m = b1 * m + one_b1 * g;
+      v = b2 * v + one_b2 * g.square();
     }
+    p -= step_size * m / (v.sqrt() * inv_sqrt_bc2 + eps);
   }
 
   static constexpr char kTag[5] = "ADAM";

@@ -31,7 +31,8 @@ class DenseLayer {
         offset_(offset),
         forward_gemm_(out, max_batch, in),
         weight_gradient_gemm_(out, in, max_batch),
-        input_gradient_gemm_(in, max_batch, out) {}
+        input_gradient_gemm_(in, max_batch, out),
+        ones_(Vector::Ones(max_batch)) {}
 
   Index input_dim() const { return in_; }
   Index output_dim() const { return out_; }
@@ -61,7 +62,7 @@ class DenseLayer {
     multiply_by_derivative(activation_, gm, ConstMatrixMap(y, out_, n));
     if (grads) {
       weight_gradient_gemm_.run(false, true, out_, in_, n, g, out_, x, in_, grads + offset_, out_, Scalar(1));
-      bias(grads).noalias() += gm.rowwise().sum();
+      bias(grads).noalias() += gm * ones_.head(n);  // δ·1 as a matrix–vector product
     }
     if (dx) {
       MatrixMap(dx, in_, n).setZero();
@@ -74,6 +75,7 @@ class DenseLayer {
   Activation activation_;
   Index offset_;
   detail::Gemm<Scalar> forward_gemm_, weight_gradient_gemm_, input_gradient_gemm_;
+  Vector ones_;
 };
 
 }  // namespace pggpm::nn
