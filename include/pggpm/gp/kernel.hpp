@@ -106,11 +106,15 @@ class SquaredExponentialKernel {
     const Scalar k = (*this)(a, b);
     out[0] = k;
     // ∂/∂log l of −(a−b)²/(2l²) is (a−b)²/l² = 2·(a−b)²·half_inv_l2.
-    const auto t = (2 * (a - b).array().square() * half_inv_l2_.array()).eval();
-    if (config_.length_scales.size() == 1)
-      out[1] = k * t.sum();
-    else
-      out.tail(input_dim()) = k * t.matrix();
+    const bool iso = config_.length_scales.size() == 1;
+    if (iso) out[1] = 0;
+    for (Eigen::Index d = 0; d < input_dim(); ++d) {
+      const Scalar t = 2 * (a[d] - b[d]) * (a[d] - b[d]) * half_inv_l2_[d];
+      if (iso)
+        out[1] += k * t;
+      else
+        out[1 + d] = k * t;
+    }
   }
 
  private:

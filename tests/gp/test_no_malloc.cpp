@@ -1,0 +1,101 @@
+// add() (grow, project, discard, replace, drift check + refactorisation) and every
+// predict() allocate nothing: they run under Eigen's runtime malloc guard. NDEBUG is
+// lifted so the guard (an eigen_assert) is live in release builds too.
+#undef NDEBUG
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <Eigen/Core>
+
+#include <gtest/gtest.h>
+
+#include "gp_reference.hpp"
+#include "pggpm/gp/sparse_online_gp.hpp"
+
+namespace {
+
+using pggpm::gp::BudgetPolicy;
+using pggpm::gp::NonNovelPolicy;
+using pggpm::gp::SparseOnlineGPConfig;
+using pggpm::gp::UpdateMode;
+
+struct Guard {
+  Guard() { Eigen::internal::set_is_malloc_allowed(false); }
+  ~Guard() { Eigen::internal::set_is_malloc_allowed(true); }
+};
+
+template <class GP>
+void run(UpdateMode mode, BudgetPolicy policy, NonNovelPolicy non_novel) {
+  using S = typename GP::Scalar;
+  const auto data = pggpm::test::pendulum_like(400, 3);
+  SparseOnlineGPConfig c;
+  c.kernel.length_scales = Eigen::VectorXd::Constant(1, 1.0);
+  c.novelty_threshold = 0.05;  // some samples are novel, some not
+  c.budget = 40;
+  c.jitter = 1e-10;
+  c.mode = mode;
+  c.budget_full = policy;
+  c.non_novel = non_novel;
+  c.drift_check_interval = 25;
+  c.drift_tolerance = 1e-300;  // every check refactorises
+  GP gp(c, 3, 1, 3);
+  const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> X = data.X.transpose().cast<S>();
+  const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> Y = data.Y.transpose().cast<S>();
+  typename GP::InputBatch xs = X.leftCols(32);
+  typename GP::OutputBatch means(3, 32), means_only(3, 32);
+  typename GP::Vector vars(32);
+  typename GP::Output mean(3);
+  {
+    Guard guard;
+    for (Eigen::Index i = 0; i < X.cols(); ++i) {
+      gp.add(X.col(i), Y.col(i));
+      if (i % 50 == 0) {
+        gp.predict(X.col(i), mean);
+        gp.predict(xs, means, vars);
+        gp.predict_mean(xs, means_only);
+      }
+    }
+    gp.refactorize();
+    gp.check_drift();
+  }
+  EXPECT_EQ(gp.stats().updates, 400u);
+  EXPECT_GT(gp.stats().refactorizations, 10u);
+  if (policy == BudgetPolicy::kReplace) {
+    EXPECT_GT(gp.stats().replaced, 0u);
+  }
+  if (non_novel == NonNovelPolicy::kProject) {
+    EXPECT_GT(gp.stats().projected, 0u);
+  }
+  EXPECT_TRUE(means.allFinite() && vars.allFinite());
+}
+
+constexpr auto Dyn = Eigen::Dynamic;
+
+TEST(GPNoMalloc, RobustReplaceProjectFixed) {
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
+}
+TEST(GPNoMalloc, RobustStopDiscardFixed) {
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, BudgetPolicy::kStop, NonNovelPolicy::kDiscard);
+}
+TEST(GPNoMalloc, RobustReplaceProjectDynamic) {
+  run<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kRobust, BudgetPolicy::kReplace,
+                                                NonNovelPolicy::kProject);
+}
+TEST(GPNoMalloc, PaperReplaceProjectFixed) {
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kPaper, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
+}
+TEST(GPNoMalloc, RobustReplaceProjectFloat) {
+  run<pggpm::gp::SparseOnlineGP<3, 1, 3, float>>(UpdateMode::kRobust, BudgetPolicy::kReplace,
+                                                 NonNovelPolicy::kProject);
+}
+
+// The guard is live: an allocation under it is caught.
+TEST(GPNoMalloc, GuardCatchesAnAllocation) {
+  EXPECT_DEATH(
+      {
+        Guard guard;
+        Eigen::VectorXd v(1000);
+        v.setZero();
+      },
+      "");
+}
+
+}  // namespace
