@@ -9,6 +9,7 @@
 // GEMM packing; it can only be silenced before the first Eigen include.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 #include <benchmark/benchmark.h>
 
