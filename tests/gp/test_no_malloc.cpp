@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "gp_reference.hpp"
+#include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
 
 namespace {
@@ -85,6 +86,27 @@ TEST(GPNoMalloc, PaperReplaceProjectFixed) {
 TEST(GPNoMalloc, RobustReplaceProjectFloat) {
   run<pggpm::gp::SparseOnlineGP<3, 1, 3, float>>(UpdateMode::kRobust, BudgetPolicy::kReplace,
                                                  NonNovelPolicy::kProject);
+}
+
+TEST(GPNoMalloc, DynamicsModelAddAndPredict) {
+  const auto data = pggpm::test::pendulum_like(300, 4);
+  pggpm::gp::DynamicsModelConfig c;
+  c.target = pggpm::gp::TransitionTarget::kDelta;
+  c.input_scaling = pggpm::gp::ScalingSource::kStatistics;
+  c.target_scaling = pggpm::gp::ScalingSource::kStatistics;
+  pggpm::gp::DynamicsModel<3, 1> model(c);
+  const Eigen::MatrixXd S = data.X.leftCols(3).transpose(), A = data.X.rightCols(1).transpose();
+  const Eigen::MatrixXd N = data.Y.transpose();
+  const Eigen::VectorXd R = -S.row(2).transpose().array().square();
+  model.freeze_scaling(S.leftCols(100), A.leftCols(100), R.head(100), N.leftCols(100));
+  Eigen::MatrixXd mean(3, 64), var(3, 64);
+  Eigen::VectorXd r(64), rv(64);
+  {
+    Guard guard;
+    for (Eigen::Index i = 0; i < 300; ++i) model.add(S.col(i), A.col(i), R[i], N.col(i));
+    model.predict(S.leftCols(64), A.leftCols(64), mean, var, r, rv);
+  }
+  EXPECT_TRUE(mean.allFinite() && var.allFinite() && r.allFinite() && rv.allFinite());
 }
 
 // The guard is live: an allocation under it is caught.

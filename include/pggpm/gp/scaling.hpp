@@ -1,0 +1,121 @@
+#pragma once
+// Affine input/target scaling for the GP models: z = (x − offset) / scale per entry.
+//
+// What each choice does, for the stationary SE kernel of gp/kernel.hpp:
+// - Input scaling by s_d is exactly a length-scale l·s_d in dimension d (ARD): the offset
+//   cancels in x − x'. It makes one length-scale meaningful across inputs of different
+//   units (θ̇ ∈ [−8, 8] next to cos θ ∈ [−1, 1]); the ALD threshold ν and the budget then
+//   act on the scaled geometry (raw pendulum inputs with l = 7 keep only 18–80 of 2000
+//   points, facts.md §5.3; scaled inputs with l ≈ 1 keep hundreds).
+// - Target scaling: the offset is the GP's prior mean f0 (it matters: the model reverts
+//   to it away from the data); the scale leaves the predictive mean unchanged when all
+//   outputs share one kernel (the weights (K + σ²I)⁻¹ do not depend on it) but makes α
+//   and σn² per-output in the original units (α·s_d², σn²·s_d²), so the reported
+//   variances are per output, and it weighs outputs equally in the deletion score.
+// - Sources: kBounds uses fixed ranges known from the environment (centre, half-width);
+//   kStatistics uses the mean and standard deviation of the first batch the model is fitted
+//   on and then freezes them, so the model never changes units under its own basis.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+
+#include "pggpm/core/assert.hpp"
+#include "pggpm/io/binary.hpp"
+
+namespace pggpm::gp {
+
+enum class ScalingSource : std::uint8_t {
+  kNone = 0,        ///< identity
+  kBounds = 1,      ///< fixed [low, high] → [−1, 1]
+  kStatistics = 2,  ///< mean / standard deviation of the first fitted batch, then frozen
+};
+
+template <int Dim, class Scalar = double>
+class AffineScaling {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Dim, 1>;
+
+  explicit AffineScaling(Eigen::Index dim = Dim) : offset_(Vector::Zero(dim)), scale_(Vector::Ones(dim)) {
+    PGGPM_ENSURE(dim >= 1 && (Dim == Eigen::Dynamic || dim == Dim), "AffineScaling: dimension %lld does not fit %d",
+                 static_cast<long long>(dim), Dim);
+  }
+
+  /// [low, high] → [−1, 1]; every high must exceed its low.
+  static AffineScaling from_bounds(const Eigen::Ref<const Eigen::VectorXd>& low,
+                                   const Eigen::Ref<const Eigen::VectorXd>& high) {
+    PGGPM_ENSURE(low.size() == high.size(), "AffineScaling: %lld lower but %lld upper bounds",
+                 static_cast<long long>(low.size()), static_cast<long long>(high.size()));
+    AffineScaling s(low.size());
+    for (Eigen::Index i = 0; i < low.size(); ++i) {
+      PGGPM_ENSURE(std::isfinite(low[i]) && std::isfinite(high[i]) && high[i] > low[i],
+                   "AffineScaling: bounds[%lld] = [%g, %g] must be finite with high > low", static_cast<long long>(i),
+                   low[i], high[i]);
+      s.offset_[i] = static_cast<Scalar>(0.5 * (low[i] + high[i]));
+      s.scale_[i] = static_cast<Scalar>(0.5 * (high[i] - low[i]));
+    }
+    return s;
+  }
+
+  /// Mean and standard deviation of the columns of `samples` (dim × N, N ≥ 2). A
+  /// standard deviation below `min_scale` (a constant input) becomes 1.
+  template <class Derived>
+  static AffineScaling from_samples(const Eigen::MatrixBase<Derived>& samples, double min_scale = 1e-12) {
+    PGGPM_ENSURE(samples.cols() >= 2, "AffineScaling: statistics need at least 2 samples, got %lld",
+                 static_cast<long long>(samples.cols()));
+    PGGPM_ENSURE(samples.allFinite(), "AffineScaling: non-finite sample");
+    AffineScaling s(samples.rows());
+    for (Eigen::Index i = 0; i < samples.rows(); ++i) {
+      const double mean = samples.row(i).template cast<double>().mean();
+      const double var =
+          (samples.row(i).template cast<double>().array() - mean).square().sum() / double(samples.cols() - 1);
+      const double sd = std::sqrt(var);
+      s.offset_[i] = static_cast<Scalar>(mean);
+      s.scale_[i] = static_cast<Scalar>(sd > min_scale ? sd : 1.0);
+    }
+    return s;
+  }
+
+  Eigen::Index dim() const { return offset_.size(); }
+  const Vector& offset() const { return offset_; }
+  const Vector& scale() const { return scale_; }
+
+  /// z = (x − offset) / scale. Allocation-free; z may alias x.
+  template <class In, class Out>
+  void to_scaled(const In& x, Out&& z) const {
+    z = ((x - offset_).array() / scale_.array()).matrix();
+  }
+  /// x = z ∘ scale + offset.
+  template <class In, class Out>
+  void from_scaled(const In& z, Out&& x) const {
+    x = (z.array() * scale_.array()).matrix() + offset_;
+  }
+  /// A variance in scaled units back to original units (times scale²).
+  template <class In, class Out>
+  void variance_from_scaled(const In& v, Out&& out) const {
+    out = (v.array() * scale_.array().square()).matrix();
+  }
+
+  void save(io::BinaryWriter& w) const {
+    w.matrix(offset_);
+    w.matrix(scale_);
+  }
+  void load(io::BinaryReader& r) {
+    Vector offset, scale;
+    r.matrix(offset, dim(), 1);
+    r.matrix(scale, dim(), 1);
+    PGGPM_ENSURE(offset.allFinite() && (scale.array() > 0).all() && scale.allFinite(),
+                 "%s: corrupt scaling (non-finite offset or non-positive scale)", r.what());
+    offset_ = offset;
+    scale_ = scale;
+  }
+
+  friend bool operator==(const AffineScaling& a, const AffineScaling& b) {
+    return a.offset_ == b.offset_ && a.scale_ == b.scale_;
+  }
+
+ private:
+  Vector offset_, scale_;
+};
+
+}  // namespace pggpm::gp
