@@ -1,4 +1,6 @@
 // act(), update(), replay sampling and noise allocate nothing (Eigen's malloc guard).
+// Eigen checks the guard with eigen_assert, which NDEBUG (Release) compiles out: keep it on.
+#undef NDEBUG
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <Eigen/Core>
 

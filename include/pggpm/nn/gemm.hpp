@@ -79,10 +79,13 @@ class Gemm {
     MMap cm(c, rows, cols, Eigen::OuterStride<>(ldc));
     const CMap am(a, trans_a ? depth : rows, trans_a ? rows : depth, Eigen::OuterStride<>(lda));
     const CMap bm(b, trans_b ? cols : depth, trans_b ? depth : cols, Eigen::OuterStride<>(ldb));
-    if (!trans_a && !trans_b) cm.noalias() += alpha * am * bm;
-    else if (trans_a && !trans_b) cm.noalias() += alpha * am.transpose() * bm;
-    else if (!trans_a && trans_b) cm.noalias() += alpha * am * bm.transpose();
-    else cm.noalias() += alpha * am.transpose() * bm.transpose();
+    // No scalar factor in these expressions: Eigen evaluates `alpha * A` into a heap
+    // temporary on its one-row path. Callers in this library pass alpha = 1.
+    PGGPM_ENSURE(alpha == Scalar(1), "Gemm: matrix-vector products take alpha = 1 only");
+    if (!trans_a && !trans_b) cm.noalias() += am * bm;
+    else if (trans_a && !trans_b) cm.noalias() += am.transpose() * bm;
+    else if (!trans_a && trans_b) cm.noalias() += am * bm.transpose();
+    else cm.noalias() += am.transpose() * bm.transpose();
   }
 
   Index max_rows_ = 0, max_cols_ = 0, max_depth_ = 0;
