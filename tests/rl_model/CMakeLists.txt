@@ -14,7 +14,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   foreach(t test_rl_model_imaginary_rollout test_rl_model_gp_acceleration test_rl_model_no_malloc
             test_rl_model_gp_dynamics_adapter)
     if(TARGET ${t})
-      target_compile_options(${t} PRIVATE -Wno-maybe-uninitialized)
+      target_compile_options(${t} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
     endif()
   endforeach()
 endif()

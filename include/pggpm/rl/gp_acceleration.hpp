@@ -29,9 +29,11 @@
 //   Eigen::Index transition_basis_size() const;       for the counters
 //   Eigen::Index reward_basis_size() const;
 //   std::string save() const;  void load(std::string_view record);
-// gp_dynamics_adapter.hpp adapts the GP DynamicsModel to it.
+// predict() is never called with more than rollout_batch columns (rollouts and the
+// held-out error alike). gp_dynamics_adapter.hpp adapts the GP DynamicsModel to it.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -74,24 +76,31 @@ template <class M>
 inline constexpr bool is_acceleration_model_v = is_rollout_model_v<M> && detail::has_acceleration_members<M>::value;
 
 /// Algorithm 2's model settings (everything the paper leaves open). Defaults measured
-/// with apps/pggpm_experiments (see its README section in docs/sweeps.md and the report
-/// of issue 5); the paper's own choices are named where it has them.
+/// with apps/pggpm_experiments (Pendulum, 128-128 networks, 10 agent updates per real
+/// step once the model exists, 4 seeds; the report of issue 5 has the commands); the
+/// paper's own choices are named where it has them.
 struct GPAccelerationConfig {
   /// |B|: real transitions collected before each fit. 200 = one Pendulum episode, which
-  /// with fit_at_episode_end is "fit after every episode".
+  /// with fit_at_episode_end is "fit after every episode". (|B| = 50 fitted mid-episode
+  /// reached −200 sooner, median 4 episodes, but less stably: final −167 ± 39.)
   std::int64_t model_buffer_size = 200;
   /// Fit at the end of the episode in which B became full (Algorithm 2 line 23). false:
   /// fit at the real step that fills B.
   bool fit_at_episode_end = true;
+  /// Incremental measured better than rebuild (median 5 vs 6 episodes to −200, final
+  /// evaluation −145 ± 5 vs −164 ± 31 after 12 episodes, 4 seeds; issue 5 report).
   ModelFitMode fit_mode = ModelFitMode::kIncremental;
-  /// N: real steps between rollout batches (paper: the minibatch size).
-  int rollout_interval = 64;
+  /// N: real steps between rollout batches. The paper uses the minibatch size (64);
+  /// every step (1) with 10 updates per real step measured best (issue 5 report:
+  /// median 5 episodes to −200 on 4 seeds; k = 3 gave 6).
+  int rollout_interval = 1;
   /// Start states per rollout batch (paper: N, the minibatch size).
   int rollout_batch = 64;
   /// Branch from s' (the next observation of a sampled real transition) instead of s.
   bool start_from_next = false;
   /// round(fraction · batch) of every minibatch comes from R_gp once it is non-empty.
-  double imaginary_fraction = 0.5;
+  /// 0.8 measured (issue 5 report); MBPO uses 0.95 (facts.md §3.4).
+  double imaginary_fraction = 0.8;
   /// R_gp's capacity (a ring: old imagined transitions, made with an older model and
   /// actor, are overwritten first).
   std::int64_t imaginary_capacity = 100000;
@@ -266,8 +275,12 @@ class GPAcceleration {
     w.pod(stats_.holdout_observation_mse);
     w.pod(stats_.holdout_reward_mse);
     rng_.save(w);
-    w.record(buffer_.save());
-    w.record(imaginary_.save());
+    // An empty buffer is stored as a flag only (io::BinaryReader::matrix passes a null
+    // pointer to memcpy for a 0-column matrix, which UBSan rejects).
+    w.boolean(!buffer_.empty());
+    if (!buffer_.empty()) w.record(buffer_.save());
+    w.boolean(!imaginary_.empty());
+    if (!imaginary_.empty()) w.record(imaginary_.save());
     w.record(model_.save());
     return w.finish();
   }
@@ -298,12 +311,16 @@ class GPAcceleration {
     st.holdout_reward_mse = r.pod<double>();
     Pcg64 rng;
     rng.load(r);
-    const auto buffer_record = r.record(), imaginary_record = r.record(), model_record = r.record();
+    const bool has_buffer = r.boolean();
+    const std::string_view buffer_record = has_buffer ? r.record() : std::string_view{};
+    const bool has_imaginary = r.boolean();
+    const std::string_view imaginary_record = has_imaginary ? r.record() : std::string_view{};
+    const std::string_view model_record = r.record();
     r.expect_end();
     ReplayBuffer<double> buffer(S, A, buffer_.capacity());
     ReplayBuffer<Scalar> imaginary(S, A, imaginary_.capacity());
-    buffer.load(buffer_record);
-    imaginary.load(imaginary_record);
+    if (has_buffer) buffer.load(buffer_record);
+    if (has_imaginary) imaginary.load(imaginary_record);
     model_.load(model_record);
     buffer_ = std::move(buffer);
     imaginary_ = std::move(imaginary);
@@ -322,8 +339,13 @@ class GPAcceleration {
   void record_holdout_error(Index n) {
     if (model_.empty()) return;
     const auto obs = buffer_observations(n);
-    model_.predict(obs.first, obs.second, predicted_.leftCols(n), predicted_reward_.leftCols(0),
-                   predicted_reward_.leftCols(n), predicted_reward_.leftCols(0));
+    // In chunks of rollout_batch: the model is only ever asked for that many columns.
+    const Index chunk = config_.rollout_batch;
+    for (Index b = 0; b < n; b += chunk) {
+      const Index m = std::min(chunk, n - b);
+      model_.predict(obs.first.middleCols(b, m), obs.second.middleCols(b, m), predicted_.middleCols(b, m),
+                     predicted_reward_.leftCols(0), predicted_reward_.middleCols(b, m), predicted_reward_.leftCols(0));
+    }
     double se = 0, re = 0;
     for (Index i = 0; i < n; ++i) {
       se += (predicted_.col(i) - buffer_.next_observation(i)).squaredNorm();
