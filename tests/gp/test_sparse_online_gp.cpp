@@ -262,9 +262,7 @@ TEST(SparseOnlineGPProjected, StaysExactOverAHundredThousandUpdates) {
   ReferenceKernel kernel(c.kernel.signal_variance, c.kernel.length_scales, 2);
   const auto ref =
       projected_posterior(kernel, data.X.cast<LD>(), data.Y.cast<LD>(), 30, c.noise_variance, VecL::Zero(1), false);
-  // Predictions to 1e-8. Σ has shrunk to ≈ 1e-5·K, and Σ = K + KCK recovers it from
-  // the natural parameters with ≈ ε‖K‖ absolute error, so Σ is checked to 1e-6.
-  expect_matches(gp, ref, ref.mu, ref.sigma, smooth_data(20, 2, 1, 32).X, 1e-8, 1e-6);
+  expect_matches(gp, ref, ref.mu, ref.sigma, smooth_data(20, 2, 1, 32).X, 1e-8);
 }
 
 TEST(SparseOnlineGPProjected, DiscardKeepsOnlyTheBasisSamples) {

@@ -5,46 +5,47 @@
 // independent of D: all outputs share one kernel, one basis and one covariance.
 //
 // The posterior over the latent values at the basis points X is p(f_X | D) = N(μ, Σ),
-// with prior N(f0, K). It is kept in one of two representations (UpdateMode):
+// with prior N(f0, K). Both modes update (μ, Σ) exactly as SPEC §1 states (eqs. 17b,
+// 17c; Csató & Opper's projected update); they differ in how they hold K⁻¹ (UpdateMode):
 //
-// kRobust (default). The natural parameters of Csató & Opper,
-//     α = K⁻¹(μ − f0)   (m × D)     C = K⁻¹ Σ K⁻¹ − K⁻¹   (m × m, symmetric, ≼ 0)
-//   so that the predictive mean is f0 + kᵀα and the latent variance k** + kᵀCk, plus a
-//   Cholesky factor L Lᵀ = K + jitter·I used for the novelty test and projections only.
-//   The SPEC's update of (μ, Σ) for a kept sample (eqs. 17b, 17c) becomes, exactly,
-//     α ← [α; 0] + [Ck; 1] eᵀ/σy²,   C ← [[C, 0], [0, 0]] − [Ck; 1][Ck; 1]ᵀ/σy²,
-//   a bordered inverse of K + Λ⁻¹ (Λ = the information of the observations), whose
-//   condition number is bounded by the noise (≈ λmax(K)/σn² when every sample is kept)
-//   instead of cond(K). So this mode stays exact where cond(K) is 1e10 and more. The
-//   Cholesky factor replaces the paper's K⁻¹ recursion (eq. 18): appends are
-//   backward-stable, pivots are guarded (a pivot below 8(m+1)·ε·(α + jitter) marks the
-//   sample dependent), the ALD test compares the noise-free residual δ² = k** −
-//   kᵀ(K + jI)⁻¹k (never δ² + jitter), C is stored as its lower triangle so it stays
-//   symmetric, and a periodic drift check (‖(LLᵀ − K − jI)v‖ on a probe) refactorises L
-//   from the basis, raising the jitter ×10 if the fresh factorisation fails.
-//   μ and Σ are computed on request (μ = f0 + Kα, Σ = K + KCK).
+// kRobust (default). A Cholesky factor L Lᵀ = K + jitter·I instead of K⁻¹:
+//   q = K⁻¹k by two triangular solves; appends are backward-stable; pivots are guarded
+//   (a pivot below 8(m+1)·ε·(α + jitter) marks the sample dependent); the ALD test uses
+//   the noise-free residual δ² = k** − kᵀ(K + jI)⁻¹k (never δ² + jitter); jitter never
+//   enters μ or Σ; Σ is stored as its lower triangle, so it stays symmetric; a periodic
+//   drift check (‖(LLᵀ − K − jI)v‖ on a probe) refactorises L from the basis, raising the
+//   jitter ×10 if the fresh factorisation fails. The Σ update is a Kalman step
+//   Σ − Σq qᵀΣ / (qᵀΣq + σn²), positive semi-definite for any q, so rounding in q
+//   (which grows with cond(K)) changes which functional is conditioned on, by ε·cond(K),
+//   but never breaks the posterior. (The natural parameters C = K⁻¹ΣK⁻¹ − K⁻¹ of Csató &
+//   Opper were tried and rejected: their projected update s = Ck + K⁻¹k cancels and
+//   turned C indefinite within 2000 pendulum samples at ν = 1e-8.)
 //
-// kPaper. The paper's form: μ, Σ and Q = K⁻¹ updated by eqs. 17b, 17c and 18 (Q by the
-//   plain rank-one recursion), predictions by q* = Q k*. Its error grows with cond(K)
-//   (facts.md §5.3: ‖K⁻¹K − I‖ ≈ 8e2 at ν = 1e-6 on pendulum data). The drift check,
-//   if enabled, re-inverts K in place. Unlike Algorithm 1 line 6 (μ1 = y, Σ1 = k**),
-//   the first sample uses the same Bayesian update as every other one.
+// kPaper. The paper's form: Q = K⁻¹ by the plain rank-one recursion (eq. 18) and
+//   q = Qk. Its error grows with cond(K) (facts.md §5.3: ‖K⁻¹K − I‖ ≈ 8e2 at ν = 1e-6 on
+//   pendulum data). The drift check, if enabled, re-inverts K in place. Unlike Algorithm
+//   1 line 6 (μ1 = y, Σ1 = k**), the first sample uses the same Bayesian update as every
+//   other one.
+//
+// Predictive mean f0 + kᵀα with α = K⁻¹(μ − f0) (m × D), refreshed lazily (O(m²D)) by
+// the first prediction after an update, so a mean costs O(m(d + D)); the latent variance
+// k** − kᵀK⁻¹k + qᵀΣq costs O(m²).
 //
 // A sample is novel when δ² ≥ ν (eq. 19). Novel samples grow the basis while it is below
 // the budget. Other samples are discarded (the paper) or used without growing the basis
-// (NonNovelPolicy::kProject, Csató & Opper's projected update: f(x) ≈ qᵀf_X with
-// q = K⁻¹k, σy² = qᵀΣq + σn² [+ δ²]). When the budget is full, a novel sample is either
-// treated as non-novel (BudgetPolicy::kStop) or added and then the basis point with the
-// smallest score ‖α_i‖² / (K⁻¹)_ii removed (kReplace). Removal marginalises the
-// posterior (SPEC §1.5): μ, Σ lose row/column i and K⁻¹ its Schur complement; the score
-// is the squared RKHS norm of the change this makes to the predictive mean.
+// (NonNovelPolicy::kProject: f(x) ≈ qᵀf_X, σy² = qᵀΣq + σn² [+ δ²]). When the budget is
+// full, a novel sample is either treated as non-novel (BudgetPolicy::kStop) or added and
+// then the basis point with the smallest score ‖α_i‖² / (K⁻¹)_ii removed (kReplace).
+// Removal marginalises the posterior (SPEC §1.5): μ, Σ lose row/column i and K⁻¹ its
+// Schur complement; the score is the squared RKHS norm of the change this makes to the
+// predictive mean.
 //
-// Threading: predict() is const but writes per-object scratch buffers; do not call it
-// concurrently on one object (copy the model per thread). Nothing allocates after
-// construction except load(), refactorize() in kPaper mode never does either.
+// Threading: predict() is const but writes per-object scratch buffers and the α cache;
+// do not call it concurrently on one object (copy the model per thread). Nothing
+// allocates after construction except load() and the accessors returning matrices.
 //
-// Scalar may be float; the robust mode then loses accuracy roughly in proportion to
-// ε_float·λmax(K)/σn², so keep problems small and well scaled in float.
+// Scalar may be float; accuracy then follows float's ε (tests use small, well-scaled
+// problems), and the pivot guard rejects more samples.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -192,8 +193,9 @@ class SparseOnlineGP {
     kernel_.column(basis_.topRows(m), x, k);
     const Scalar kss = kernel_.diagonal();
 
-    // Novelty δ² (eq. 19). Robust: c = L⁻¹k in v1_; paper: q = Qk in v1_.
+    // Novelty δ² (eq. 19) and q = K⁻¹k (in v3_). Robust: c = L⁻¹k in v1_.
     auto v1 = v1_.head(m);
+    auto q = v3_.head(m);
     Scalar delta2;
     if (m == 0) {
       delta2 = kss;
@@ -201,9 +203,11 @@ class SparseOnlineGP {
       v1 = k;
       factor(m).template triangularView<Eigen::Lower>().solveInPlace(v1);
       delta2 = kss - v1.squaredNorm();
+      q = v1;
+      factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(q);
     } else {
-      v1.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * k;
-      delta2 = kss - v1.dot(k);
+      q.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * k;
+      delta2 = kss - q.dot(k);
     }
     const Scalar pivot = delta2 + (robust() ? jitter_ : Scalar(0));
     const bool novel = delta2 >= static_cast<Scalar>(config_.novelty_threshold) && pivot > pivot_floor(m);
@@ -244,6 +248,7 @@ class SparseOnlineGP {
   /// Forgets every sample (keeps configuration, prior mean and capacity).
   void reset() {
     size_ = 0;
+    alpha_fresh_ = true;
     since_check_ = 0;
     stats_ = {};
     jitter_ = static_cast<Scalar>(config_.jitter);
@@ -331,6 +336,7 @@ class SparseOnlineGP {
         } else {
           invert_cholesky_in_place(m);
         }
+        alpha_fresh_ = false;
         return true;
       }
       jitter_ = jitter_ > 0 ? jitter_ * 10 : static_cast<Scalar>(1e-10) * kernel_.diagonal();
@@ -361,12 +367,7 @@ class SparseOnlineGP {
 
   /// Posterior mean μ of the latent values at the basis points (m × D).
   MeanMatrix posterior_mean() const {
-    const Eigen::Index m = size_;
-    MeanMatrix mu(m, output_dim_);
-    if (robust())
-      mu.noalias() = gram(m) * mean_.topRows(m);
-    else
-      mu = mean_.topRows(m);
+    MeanMatrix mu = mean_.topRows(size_);
     mu.rowwise() += prior_mean_.transpose();
     return mu;
   }
@@ -374,25 +375,14 @@ class SparseOnlineGP {
   /// Posterior covariance Σ of the latent values at the basis points (m × m).
   Matrix posterior_covariance() const {
     const Eigen::Index m = size_;
-    Matrix sigma(m, m);
-    if (robust()) {
-      const Matrix K = gram(m);
-      Matrix c = cov_.topLeftCorner(m, m).template selfadjointView<Eigen::Lower>();
-      sigma.noalias() = K * c * K;
-      sigma += K;
-    } else {
-      sigma = cov_.topLeftCorner(m, m).template selfadjointView<Eigen::Lower>();
-    }
+    Matrix sigma = cov(m).template selfadjointView<Eigen::Lower>();
     return sigma;
   }
 
   /// K⁻¹(μ − f0) (m × D): the weights of the predictive mean f0 + kᵀ·weights.
   MeanMatrix weights() const {
-    const Eigen::Index m = size_;
-    if (robust()) return mean_.topRows(m);
-    MeanMatrix w(m, output_dim_);
-    w.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * mean_.topRows(m);
-    return w;
+    refresh_alpha();
+    return alpha_.topRows(size_);
   }
 
   /// K⁻¹ as this model holds it (robust: (LLᵀ)⁻¹ = (K + jI)⁻¹; paper: Q).
@@ -513,6 +503,7 @@ class SparseOnlineGP {
     tmp.since_check_ = since;
     tmp.jitter_ = jitter;
     tmp.stats_ = s;
+    tmp.alpha_fresh_ = m == 0;
     *this = std::move(tmp);
   }
 
@@ -538,6 +529,7 @@ class SparseOnlineGP {
     const Eigen::Index d = input_dim();
     basis_.setZero(cap, d);
     mean_.setZero(cap, output_dim_);
+    alpha_.setZero(cap, output_dim_);
     cov_.setZero(cap, cap);
     kfac_.setZero(cap, cap);
     diag_q_.setZero(cap);
@@ -565,102 +557,65 @@ class SparseOnlineGP {
     return Scalar(8) * Scalar(m + 1) * std::numeric_limits<Scalar>::epsilon() * (kernel_.diagonal() + jitter_);
   }
 
-  // Grows the basis by x (v1_ holds c = L⁻¹k or q = Qk, k_ holds k).
+  // Grows the basis by x (SPEC §1.3): k_ holds k, v3_ q = K⁻¹k, v1_ c = L⁻¹k (robust).
   void grow(const Eigen::Ref<const Input>& x, const Eigen::Ref<const Output>& y, Scalar delta2, Scalar pivot) {
     const Eigen::Index m = size_;
-    auto k = k_.head(m);
-    auto v1 = v1_.head(m);
-    auto v2 = v2_.head(m);
-    const Scalar kss = kernel_.diagonal();
+    auto q = v3_.head(m);
+    auto h = v2_.head(m);
+    // ŷ − f0 = qᵀ(μ − f0), h = Σq, c = δ² + qᵀh, σy² = c + σn².
+    yhat_.noalias() = mean_.topRows(m).transpose() * q;
+    h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
+    const Scalar c = std::max(delta2, Scalar(0)) + std::max(q.dot(h), Scalar(0));
+    const Scalar sy2 = c + noise_;
+    err_ = (y - prior_mean_ - yhat_) / sy2;
+    // μ ← [μ; ŷ] + [h; c] eᵀ/σy²  (17b);  Σ ← [[Σ, h], [hᵀ, c]] − [h; c][h; c]ᵀ/σy²  (17c).
+    mean_.topRows(m).noalias() += h * err_.transpose();
+    mean_.row(m) = (yhat_ + c * err_).transpose();
+    cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(h, -Scalar(1) / sy2);
+    cov_.row(m).head(m) = h.transpose() * (noise_ / sy2);
+    cov_(m, m) = c * noise_ / sy2;
     if (robust()) {
-      // ŷ = f0 + kᵀα, latent variance k** + kᵀCk; s = [Ck; 1].
-      yhat_.noalias() = mean_.topRows(m).transpose() * k;
-      v2.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * k;
-      const Scalar latent = std::max(kss + k.dot(v2), Scalar(0));
-      const Scalar sy2 = latent + noise_;
-      err_ = (y - prior_mean_ - yhat_) / sy2;  // e / σy²
+      kfac_.row(m).head(m) = v1_.head(m).transpose();
+      kfac_(m, m) = std::sqrt(pivot);
       if (config_.budget_full == BudgetPolicy::kReplace) {
         // diag((K + jI)⁻¹) of the bordered inverse: += q²/pivot, new entry 1/pivot.
-        auto q = v3_.head(m);
-        q = v1;
-        factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(q);
         diag_q_.head(m).array() += q.array().square() / pivot;
         diag_q_[m] = Scalar(1) / pivot;
       }
-      mean_.topRows(m).noalias() += v2 * err_.transpose();
-      mean_.row(m) = err_.transpose();
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(v2, -Scalar(1) / sy2);
-      cov_.row(m).head(m) = -v2.transpose() / sy2;
-      cov_(m, m) = -Scalar(1) / sy2;
-      kfac_.row(m).head(m) = v1.transpose();
-      kfac_(m, m) = std::sqrt(pivot);
     } else {
-      // SPEC §1.3 with q = Qk: ŷ, h = Σq, c = δ² + qᵀh, then eqs. 17b, 17c, 18.
-      yhat_.noalias() = mean_.topRows(m).transpose() * v1;  // ŷ − f0
-      v2.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * v1;
-      const Scalar c = delta2 + v1.dot(v2);
-      const Scalar sy2 = c + noise_;
-      err_ = (y - prior_mean_ - yhat_) / sy2;
-      mean_.topRows(m).noalias() += v2 * err_.transpose();
-      mean_.row(m) = (yhat_ + c * err_).transpose();
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(v2, -Scalar(1) / sy2);
-      cov_.row(m).head(m) = v2.transpose() * (noise_ / sy2);
-      cov_(m, m) = c * noise_ / sy2;
-      factor(m).template selfadjointView<Eigen::Lower>().rankUpdate(v1, Scalar(1) / delta2);
-      kfac_.row(m).head(m) = -v1.transpose() / delta2;
+      // Q ← [[Q, 0], [0, 0]] + [q; −1][q; −1]ᵀ/δ²  (18).
+      factor(m).template selfadjointView<Eigen::Lower>().rankUpdate(q, Scalar(1) / delta2);
+      kfac_.row(m).head(m) = -q.transpose() / delta2;
       kfac_(m, m) = Scalar(1) / delta2;
     }
     basis_.row(m) = x.transpose();
     ++size_;
+    alpha_fresh_ = false;
   }
 
-  // Projected update (Csató & Opper): f(x) ≈ qᵀf_X. v1_ holds c = L⁻¹k or q = Qk.
+  // Projected update (Csató & Opper): f(x) ≈ qᵀf_X with q = K⁻¹k in v3_.
   void project(const Eigen::Ref<const Output>& y, Scalar delta2) {
     const Eigen::Index m = size_;
-    auto k = k_.head(m);
-    auto v1 = v1_.head(m);
-    auto v2 = v2_.head(m);
+    auto q = v3_.head(m);
+    auto h = v2_.head(m);
+    yhat_.noalias() = mean_.topRows(m).transpose() * q;
+    h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
     const Scalar residual = config_.projected_residual ? delta2 : Scalar(0);
-    if (robust()) {
-      auto q = v3_.head(m);
-      q = v1;
-      factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(q);
-      yhat_.noalias() = mean_.topRows(m).transpose() * k;
-      v2.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * k;
-      const Scalar qsq = std::max(k.dot(v2) + k.dot(q), Scalar(0));  // qᵀΣq = kᵀ(C + K⁻¹)k
-      const Scalar sy2 = qsq + residual + noise_;
-      err_ = (y - prior_mean_ - yhat_) / sy2;
-      v2 += q;  // s = Ck + q = K⁻¹Σq
-      mean_.topRows(m).noalias() += v2 * err_.transpose();
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(v2, -Scalar(1) / sy2);
-    } else {
-      yhat_.noalias() = mean_.topRows(m).transpose() * v1;
-      v2.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * v1;  // h = Σq
-      const Scalar sy2 = std::max(v1.dot(v2), Scalar(0)) + residual + noise_;
-      err_ = (y - prior_mean_ - yhat_) / sy2;
-      mean_.topRows(m).noalias() += v2 * err_.transpose();
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(v2, -Scalar(1) / sy2);
-    }
+    const Scalar sy2 = std::max(q.dot(h), Scalar(0)) + residual + noise_;
+    err_ = (y - prior_mean_ - yhat_) / sy2;
+    mean_.topRows(m).noalias() += h * err_.transpose();
+    cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(h, -Scalar(1) / sy2);
+    alpha_fresh_ = false;
   }
 
   // Smallest ‖α_i‖² / (K⁻¹)_ii (the RKHS norm of the mean change removing i makes).
   Eigen::Index lowest_score_index() const {
-    const Eigen::Index m = size_;
+    refresh_alpha();
     Eigen::Index best = 0;
     Scalar best_score = std::numeric_limits<Scalar>::infinity();
-    for (Eigen::Index i = 0; i < m; ++i) {
-      Scalar num, qii;
-      if (robust()) {
-        num = mean_.row(i).squaredNorm();
-        qii = diag_q_[i];
-      } else {
-        // α_i = Q_i,: (μ − f0); Q stored lower: row i = [Q(i, 0..i), Q(i+1.., i)].
-        yhat_.noalias() = mean_.topRows(i + 1).transpose() * kfac_.row(i).head(i + 1).transpose();
-        if (i + 1 < m) yhat_.noalias() += mean_.middleRows(i + 1, m - i - 1).transpose() * kfac_.col(i).segment(i + 1, m - i - 1);
-        num = yhat_.squaredNorm();
-        qii = kfac_(i, i);
-      }
-      const Scalar score = num / qii;
+    for (Eigen::Index i = 0; i < size_; ++i) {
+      const Scalar qii = robust() ? diag_q_[i] : kfac_(i, i);
+      const Scalar score = alpha_.row(i).squaredNorm() / qii;
       if (score < best_score) {
         best_score = score;
         best = i;
@@ -669,12 +624,29 @@ class SparseOnlineGP {
     return best;
   }
 
+  // α = K⁻¹(μ − f0), one output at a time (vector solves never allocate).
+  void refresh_alpha() const {
+    if (alpha_fresh_) return;
+    const Eigen::Index m = size_;
+    for (Eigen::Index d = 0; d < output_dim_; ++d) {
+      auto a = alpha_.col(d).head(m);
+      if (robust()) {
+        a = mean_.col(d).head(m);
+        factor(m).template triangularView<Eigen::Lower>().solveInPlace(a);
+        factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(a);
+      } else {
+        a.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * mean_.col(d).head(m);
+      }
+    }
+    alpha_fresh_ = true;
+  }
+
   // Removes basis point j by marginalising it out of the posterior (SPEC §1.5).
   void remove(Eigen::Index j) {
     const Eigen::Index m = size_;
     PGGPM_ASSERT(j >= 0 && j < m);
     if (robust()) {
-      // z = L⁻¹e_j (zero above j), Q_jj = ‖z‖², u = Qe_j / Q_jj = L⁻ᵀz / Q_jj.
+      // z = L⁻¹e_j (zero above j), Q_jj = ‖z‖², Qe_j = L⁻ᵀz; diag(Q) ← diag(Q) − (Qe_j)²/Q_jj.
       auto u = v3_.head(m);
       u.setZero();
       u[j] = Scalar(1);
@@ -682,35 +654,26 @@ class SparseOnlineGP {
       kfac_.block(j, j, m - j, m - j).template triangularView<Eigen::Lower>().solveInPlace(tail);
       const Scalar qjj = tail.squaredNorm();
       factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(u);
-      u /= qjj;
-      // α ← α − u α_jᵀ;  C ← C − u c_jᵀ − c_j uᵀ + C_jj u uᵀ;  diag(Q) ← diag(Q) − Q_jj u².
-      err_ = mean_.row(j).transpose();
-      mean_.topRows(m).noalias() -= u * err_.transpose();
-      auto cj = v2_.head(m);
-      symmetric_column(cov_, m, j, cj);
-      const Scalar cjj = cov_(j, j);
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(u, cj, Scalar(-1));
-      cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(u, cjj);
-      diag_q_.head(m).array() -= qjj * u.array().square();
+      diag_q_.head(m).array() -= u.array().square() / qjj;
       // L without row/column j: the trailing block absorbs l32 by a rank-one update.
       if (j + 1 < m) {
         auto w = v1_.head(m - j - 1);
         w = kfac_.col(j).tail(m - j - 1);
         cholesky_rank_one_update(kfac_.block(j + 1, j + 1, m - j - 1, m - j - 1), w);
       }
-      drop_index_lower(kfac_, m, j);
       drop_index(diag_q_, m, j);
     } else {
       // Q ← Q − Q_:,j Q_j,: / Q_jj (its Schur complement).
       auto qj = v2_.head(m);
       symmetric_column(kfac_, m, j, qj);
       factor(m).template selfadjointView<Eigen::Lower>().rankUpdate(qj, -Scalar(1) / kfac_(j, j));
-      drop_index_lower(kfac_, m, j);
     }
+    drop_index_lower(kfac_, m, j);
     drop_index_lower(cov_, m, j);
     for (Eigen::Index d = 0; d < mean_.cols(); ++d) drop_index(mean_.col(d), m, j);
     for (Eigen::Index d = 0; d < basis_.cols(); ++d) drop_index(basis_.col(d), m, j);
     --size_;
+    alpha_fresh_ = false;
   }
 
   Scalar predict_unchecked(const Eigen::Ref<const Input>& x, Eigen::Ref<Output> mean, bool variance) const {
@@ -720,23 +683,26 @@ class SparseOnlineGP {
       mean = prior_mean_;
       return kss;
     }
+    refresh_alpha();
     auto k = pk_.head(m);
     kernel_.column(basis_.topRows(m), x, k);
-    auto v = pv_.head(m);
-    if (robust()) {
-      mean.noalias() = mean_.topRows(m).transpose() * k;
-      mean += prior_mean_;
-      if (!variance) return 0;
-      v.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * k;
-      return std::max(kss + k.dot(v), Scalar(0));
-    }
-    v.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * k;  // q* = Qk*
-    mean.noalias() = mean_.topRows(m).transpose() * v;
+    mean.noalias() = alpha_.topRows(m).transpose() * k;
     mean += prior_mean_;
     if (!variance) return 0;
-    const Scalar explained = v.dot(k);
-    k.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * v;  // Σq*
-    return std::max(kss - explained + v.dot(k), Scalar(0));
+    // k** − kᵀK⁻¹k + qᵀΣq with q = K⁻¹k.
+    auto q = pv_.head(m);
+    Scalar explained;
+    if (robust()) {
+      q = k;
+      factor(m).template triangularView<Eigen::Lower>().solveInPlace(q);
+      explained = q.squaredNorm();
+      factor(m).transpose().template triangularView<Eigen::Upper>().solveInPlace(q);
+    } else {
+      q.noalias() = factor(m).template selfadjointView<Eigen::Lower>() * k;
+      explained = q.dot(k);
+    }
+    k.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;  // Σq (k no longer needed)
+    return std::max(kss - explained, Scalar(0)) + std::max(q.dot(k), Scalar(0));
   }
 
   void check_batch(const Eigen::Ref<const InputBatch>& xs, const Eigen::Ref<OutputBatch>& means) const {
@@ -784,8 +750,6 @@ class SparseOnlineGP {
     return true;
   }
 
-  // Allocating K for accessors (not a hot path).
-  Matrix gram(Eigen::Index m) const { return kernel_.gram(basis_.topRows(m)); }
 
   // diag((LLᵀ)⁻¹)_i = ‖L⁻¹e_i‖², by one triangular solve per i (O(m³/3), no storage).
   void recompute_inverse_diagonal(Eigen::Index m) {
@@ -864,14 +828,16 @@ class SparseOnlineGP {
   SparseOnlineGPStats stats_;
   Output prior_mean_;
   BasisMatrix basis_;  // cap × d
-  MeanMatrix mean_;    // robust: α = K⁻¹(μ − f0); paper: μ − f0           (cap × D)
-  Matrix cov_;         // robust: C = K⁻¹ΣK⁻¹ − K⁻¹; paper: Σ (lower triangle, cap × cap)
+  MeanMatrix mean_;    // μ − f0                                   (cap × D)
+  Matrix cov_;         // Σ (lower triangle, cap × cap)
   Matrix kfac_;        // robust: L, LLᵀ = K + jI; paper: Q = K⁻¹ (lower triangle)
   Vector diag_q_;      // robust + kReplace: diag((K + jI)⁻¹)
   Vector k_, v1_, v2_, v3_;                 // add() scratch
   mutable Vector pk_, pv_;                  // predict() scratch
   mutable Input xtmp_;                      // a basis row as a contiguous input
   mutable Output yhat_, err_;
+  mutable MeanMatrix alpha_;                // K⁻¹(μ − f0), valid while alpha_fresh_
+  mutable bool alpha_fresh_ = true;
 };
 
 }  // namespace pggpm::gp
