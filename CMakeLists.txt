@@ -38,6 +38,11 @@ target_link_libraries(pggpm INTERFACE Eigen3::Eigen)
 add_library(pggpm_build_flags INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(pggpm_build_flags INTERFACE -Wall -Wextra -Wpedantic)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 reports false (maybe-)uninitialized values inside Eigen 3.4's AVX-512 float
+    # GEMM kernels (inlined into our code, so the system-header exemption misses them).
+    target_compile_options(pggpm_build_flags INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized)
+  endif()
   if(PGGPM_WERROR)
     target_compile_options(pggpm_build_flags INTERFACE -Werror)
   endif()

@@ -11,7 +11,7 @@ function(pggpm_add_test name)
 endfunction()
 
 # One folder per area of include/pggpm, each with its own CMakeLists.txt.
-foreach(area core io envs gp nn rl apps)
+foreach(area core io envs gp nn rl rl_model apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -5,8 +5,3 @@ target_include_directories(test_apps_common PRIVATE ${PROJECT_SOURCE_DIR}/apps/c
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
 target_link_libraries(test_apps_common PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
-
-# tests/CMakeLists.txt does not list rl_model among its areas yet: add it from here.
-if(EXISTS ${PROJECT_SOURCE_DIR}/tests/rl_model/CMakeLists.txt)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/rl_model ${CMAKE_BINARY_DIR}/tests/rl_model_from_apps)
-endif()

@@ -66,6 +66,18 @@ TEST(Binary, RefusesWrongMagicTagVersionSizeAndCorruption) {
   expect_refused(good, "TEST", 3, "scalar is 4 bytes wide");  // float stored, double asked
 }
 
+TEST(Binary, EmptyMatrixRoundTrips) {
+  pggpm::io::BinaryWriter w("TEST", 1);
+  w.matrix(Eigen::MatrixXd(3, 0));
+  const std::string rec = w.finish();
+  pggpm::io::BinaryReader r(rec, "TEST", 1, "test record");
+  Eigen::MatrixXd m(2, 2);
+  r.matrix(m, 3, 0);
+  r.expect_end();
+  EXPECT_EQ(m.rows(), 3);
+  EXPECT_EQ(m.cols(), 0);
+}
+
 TEST(File, AtomicWriteReplacesAndLeavesNoTemporary) {
   const std::string path = ::testing::TempDir() + "pggpm_atomic_test.bin";
   pggpm::io::write_file_atomic(path, "first");

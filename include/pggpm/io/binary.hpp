@@ -170,8 +170,9 @@ class BinaryReader {
                  static_cast<long long>(c));
     need(static_cast<std::uint64_t>(r) * static_cast<std::uint64_t>(c) * sizeof(Scalar));
     m.resize(r, c);
-    std::memcpy(m.data(), data_.data() + pos_, static_cast<std::size_t>(r * c) * sizeof(Scalar));
-    pos_ += static_cast<std::size_t>(r * c) * sizeof(Scalar);
+    const std::size_t bytes = static_cast<std::size_t>(r * c) * sizeof(Scalar);
+    if (bytes > 0) std::memcpy(m.data(), data_.data() + pos_, bytes);  // an empty matrix may hold no buffer
+    pos_ += bytes;
   }
 
   /// Reads a matrix into an existing block (no resizing; the size must match).
