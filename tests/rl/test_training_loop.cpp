@@ -103,6 +103,106 @@ TEST(TrainingLoop, ResumeFromCheckpointIsBitIdentical) {
   }
 }
 
+// PGGPM: the same loop with the model part on (small model, tiny networks).
+LoopConfig pggpm_config() {
+  LoopConfig c;
+  c.algorithm = Algorithm::kPGGPM;
+  c.agent = tiny_agent();
+  c.training = quick();
+  c.training.model_updates_per_step = 3;
+  c.acceleration.model_buffer_size = 100;
+  c.acceleration.rollout_batch = 16;
+  c.acceleration.imaginary_capacity = 20000;
+  c.model.transition.budget = 60;
+  c.model.reward.budget = 60;
+  return c;
+}
+
+TEST(TrainingLoop, DDPGIsTheLoopWithTheModelOff) {
+  LoopConfig c = pggpm_config();
+  c.algorithm = Algorithm::kDDPG;
+  Loop a(envs::Pendulum(), envs::Pendulum(), c, 7);
+  Loop b(envs::Pendulum(), envs::Pendulum(), c.agent, c.training, 7);
+  EXPECT_EQ(a.acceleration(), nullptr);
+  for (int e = 0; e < 2; ++e) {
+    const auto ra = a.run_episode(), rb = b.run_episode();
+    EXPECT_EQ(ra.train_return, rb.train_return);
+    EXPECT_EQ(ra.imaginary_samples, 0u);
+    EXPECT_EQ(ra.transition_basis, 0);
+    EXPECT_TRUE(std::isnan(ra.model_observation_mse));
+  }
+  EXPECT_EQ(a.save(), b.save());
+  EXPECT_EQ(a.run_episode().updates, 550u);  // 150 + 200 + 200: updates_per_step = 1 throughout
+}
+
+TEST(TrainingLoop, PGGPMFitsRollsOutAndMixes) {
+  Loop loop(envs::Pendulum(), envs::Pendulum(), pggpm_config(), 8);
+  ASSERT_NE(loop.acceleration(), nullptr);
+  const EpisodeRecord r1 = loop.run_episode();
+  // Episode 1: no model until B (200 ≥ |B| = 100) is fitted at its end.
+  EXPECT_EQ(r1.imaginary_samples, 0u);
+  EXPECT_EQ(r1.model_fits, 1u);
+  EXPECT_EQ(r1.updates, 150u);  // steps 51..200 at updates_per_step = 1
+  EXPECT_GT(r1.transition_basis, 0);
+  EXPECT_GT(r1.reward_basis, 0);
+  EXPECT_TRUE(std::isnan(r1.model_observation_mse));  // no model before the first fit
+  const EpisodeRecord r2 = loop.run_episode();
+  // Episode 2: a rollout batch of 16 one-step branches after every real step.
+  EXPECT_EQ(r2.imaginary_samples, 200u * 16u);
+  EXPECT_EQ(loop.acceleration()->imaginary_replay().size(), 200 * 16);
+  EXPECT_EQ(r2.updates, 150u + 200u * 3u);  // model_updates_per_step once M exists
+  EXPECT_EQ(r2.model_fits, 2u);
+  EXPECT_TRUE(std::isfinite(r2.model_observation_mse));
+  EXPECT_LT(r2.model_observation_mse, 0.5);  // a model of 200 transitions, not noise
+  EXPECT_TRUE(std::isfinite(r2.model_reward_mse));
+  EXPECT_LE(r2.transition_basis, 60);
+  EXPECT_EQ(loop.replay().size(), 400);  // R holds only real transitions
+}
+
+TEST(TrainingLoop, PGGPMSameSeedSameRunAndResumeIsBitIdentical) {
+  for (ModelFitMode mode : {ModelFitMode::kIncremental, ModelFitMode::kRebuild}) {
+    LoopConfig c = pggpm_config();
+    c.acceleration.fit_mode = mode;
+    Loop a(envs::Pendulum(), envs::Pendulum(), c, 9);
+    a.run_episode();
+    a.run_episode();  // a model, B, R_gp and rollouts in the state
+    const std::string checkpoint = a.save();
+    Loop b(envs::Pendulum(), envs::Pendulum(), c, 9);
+    b.load(checkpoint);
+    EXPECT_EQ(b.save(), checkpoint);
+    Loop uninterrupted(envs::Pendulum(), envs::Pendulum(), c, 9);
+    for (int e = 0; e < 2; ++e) uninterrupted.run_episode();
+    for (int e = 0; e < 2; ++e) {
+      const auto ra = a.run_episode(), rb = b.run_episode(), ru = uninterrupted.run_episode();
+      EXPECT_EQ(ra.train_return, rb.train_return);
+      EXPECT_EQ(ra.train_return, ru.train_return);
+      EXPECT_EQ(ra.critic_loss, rb.critic_loss);
+      EXPECT_EQ(ra.evaluation.returns, rb.evaluation.returns);
+      EXPECT_EQ(ra.imaginary_samples, rb.imaginary_samples);
+      EXPECT_EQ(ra.transition_basis, rb.transition_basis);
+      EXPECT_EQ(ra.model_observation_mse, rb.model_observation_mse);
+    }
+    EXPECT_EQ(a.save(), b.save());
+    EXPECT_EQ(a.save(), uninterrupted.save());
+    // A DDPG loop refuses a PGGPM checkpoint (and the reverse).
+    LoopConfig d = c;
+    d.algorithm = Algorithm::kDDPG;
+    Loop ddpg(envs::Pendulum(), envs::Pendulum(), d, 9);
+    EXPECT_THROW(ddpg.load(checkpoint), Error);
+    ddpg.run_episode();
+    Loop fresh(envs::Pendulum(), envs::Pendulum(), c, 9);
+    EXPECT_THROW(fresh.load(ddpg.save()), Error);
+  }
+}
+
+TEST(TrainingLoop, PGGPMSaveBeforeAnyEpisodeRoundTrips) {
+  Loop a(envs::Pendulum(), envs::Pendulum(), pggpm_config(), 10);
+  Loop b(envs::Pendulum(), envs::Pendulum(), pggpm_config(), 10);
+  b.load(a.save());
+  EXPECT_EQ(a.run_episode().train_return, b.run_episode().train_return);
+  EXPECT_EQ(a.save(), b.save());
+}
+
 TEST(TrainingLoop, RejectsBadConfig) {
   TrainingConfig t = quick();
   t.eval_seed_base = 5;  // would overlap the training seeds
@@ -110,6 +210,14 @@ TEST(TrainingLoop, RejectsBadConfig) {
   t = quick();
   t.noise_sigma = -0.1;
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), tiny_agent(), t, 1), Error);
+  LoopConfig c = pggpm_config();
+  c.training.model_updates_per_step = -1;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1), Error);
+  c = pggpm_config();
+  c.acceleration.imaginary_fraction = 1.5;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1), Error);
+  c.algorithm = Algorithm::kDDPG;  // the model settings do not matter without the model
+  EXPECT_NO_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1));
 }
 
 // A short seeded smoke run: 128-128 networks, 18 episodes (2-3 s in Release). Lenient:

@@ -1,33 +1,43 @@
 #pragma once
-// The training loop shared by every algorithm (paper Algorithm 2 with the GP model
-// switched off is plain DDPG), one training episode per run_episode():
+// The training loop shared by every algorithm: paper Algorithm 2 (PGGPM), which with the
+// GP model switched off (Algorithm::kDDPG) is plain DDPG — same loop, same streams, same
+// warm-up, noise, minibatches and evaluation, so a comparison is fair by construction.
+// One training episode per run_episode(); the numbers are Algorithm 2's lines:
 //
-//   s ← env.reset(seed_e)                         seeds drawn from the run's RNG
-//   noise.reset()
-//   repeat until terminated or truncated:
-//     a ← uniform(low, high)                      during the first warmup_steps steps
-//       | clip(π(s) + N_t, low, high)             afterwards
-//     (s', r, terminated, truncated) ← env.step(a)
-//     R ← R ∪ {(s, a, r, s', terminated)}         truncation is not stored: it does
-//                                                 not gate the bootstrap
-//     [Algorithm 2 adds here: B ← B ∪ {...}; every N steps, k-step model rollouts from
-//      states of R into R_gp; when B is full, refit the model]
-//     if steps ≥ warmup_steps: updates_per_step times
-//       minibatch ← sample_mixed(R, R_gp, fraction)   (R only here)
-//       agent.update(minibatch)                    critic, actor, soft targets
-//     s ← s'
-//   evaluate the deterministic policy on the fixed evaluation starts
+//    1–2  networks θ^Q, θ^π and targets                  (DDPG, init stream)
+//    3    R ← ∅, R_gp ← ∅                                 (R here, R_gp in the acceleration)
+//    4    M ← ∅, B ← ∅                                    (both in the acceleration)
+//    5    for each run_episode():
+//    6      noise.reset()
+//    7      s ← env.reset(seed_e)                          seeds from the reset stream
+//    8      repeat until terminated or truncated:
+//    9        a ← uniform(low, high)                       the first warmup_steps steps
+//               | clip(π(s) + N_t, low, high)              afterwards
+//   10        (s', r, terminated, truncated) ← env.step(a)
+//   11        R ← R ∪ {(s, a, r, s', terminated)}          truncation is not stored: it does
+//             B ← B ∪ {(s, a, r, s')}                      not gate the bootstrap
+//   12–16     every rollout_interval steps, once M ≠ ∅: k-step rollouts of M from
+//             rollout_batch states of R, acting with π + noise, into R_gp
+//   17–22     if steps ≥ warmup_steps: U times             U = model_updates_per_step
+//               minibatch ← R and R_gp (fraction f)          once M ≠ ∅, else
+//               agent.update(minibatch)                      updates_per_step
+//             s ← s'
+//   23–26   if |B| ≥ model_buffer_size: M ← fit(B), B ← ∅  (rebuild or incremental)
+//           evaluate the deterministic policy on the fixed evaluation starts
 //
 // Evaluation starts are reset(eval_seed_base + i), i < eval_episodes; training resets use
 // seeds below 2³¹ and eval_seed_base ≥ 2³¹, so the two sets are disjoint.
 //
 // Randomness: one run seed; child streams Pcg64(seed, {k}) for network initialisation
-// (k = 0), exploration (1: warm-up actions and noise), minibatch sampling (2) and the
-// training resets (3). Same seed → same run, bit for bit. save()/load() between episodes
-// restore the run exactly (agent, optimisers, replay, noise, every RNG, counters).
+// (k = 0), exploration (1: warm-up actions and noise), minibatch sampling (2), the
+// training resets (3) and the model part (4: rollout starts and noise, fit order). Same
+// seed → same run, bit for bit. save()/load() between episodes restore the run exactly
+// (agent, optimisers, replay, noise, every RNG, counters, and B, R_gp and the model).
 //
-// Env contract: kObservationDim, kActionDim, Observation, Action, reset(optional seed),
-// step(action) → {observation, reward, terminated, truncated}, action_low/high().
+// Env contract: kObservationDim, kActionDim, kMaxEpisodeSteps, Observation, Action,
+// reset(optional seed), step(action) → {observation, reward, terminated, truncated},
+// action_low/high(), and the model hooks static reward(obs, action) and static
+// project_observation(obs) (rl/imaginary_rollout.hpp).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -35,18 +45,31 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
+#include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/io/binary.hpp"
 #include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/gp_acceleration.hpp"
+#include "pggpm/rl/gp_dynamics_adapter.hpp"
+#include "pggpm/rl/imaginary_rollout.hpp"
 #include "pggpm/rl/noise.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
 
 enum class NoiseType : std::uint8_t { kGaussian = 0, kOrnsteinUhlenbeck = 1, kNone = 2 };
+
+/// Which algorithm the loop runs: Algorithm 2 with the model on, or off.
+enum class Algorithm : std::uint8_t {
+  kPGGPM = 0,  ///< paper Algorithm 2: GP model, imaginary rollouts, mixed minibatches
+  kDDPG = 1,   ///< the same loop without the model part
+};
+
+inline const char* algorithm_name(Algorithm a) { return a == Algorithm::kPGGPM ? "pggpm" : "ddpg"; }
 
 /// Training-loop settings. Defaults measured to make DDPG learn Pendulum-v1 in ≤ 30
 /// episodes (issue 4's closing note); sources per field.
@@ -56,6 +79,12 @@ struct TrainingConfig {
   /// episodes on warm-up (facts.md §3.7).
   int warmup_steps = 200;
   int updates_per_step = 1;                ///< SB3 train_freq 1, gradient_steps 1; cleanrl.
+  /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
+  /// always uses updates_per_step). 10: the model's samples are what make more updates
+  /// per real step pay off — measured median 5 episodes to −200 at 10, against never
+  /// within 12 episodes at 1 (issue 5 report, apps/pggpm_experiments, 4 seeds, 128-128).
+  /// Set it equal to updates_per_step for a comparison at equal update budgets.
+  int model_updates_per_step = 10;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
@@ -69,6 +98,9 @@ struct TrainingConfig {
   void validate() const {
     PGGPM_ENSURE(warmup_steps >= 0, "TrainingConfig.warmup_steps must be >= 0 (got %d)", warmup_steps);
     PGGPM_ENSURE(updates_per_step >= 0, "TrainingConfig.updates_per_step must be >= 0 (got %d)", updates_per_step);
+    PGGPM_ENSURE(model_updates_per_step >= 0, "TrainingConfig.model_updates_per_step must be >= 0 (got %d)",
+                 model_updates_per_step);
+    PGGPM_ENSURE(static_cast<unsigned>(noise) <= 2, "TrainingConfig.noise: unknown value");
     PGGPM_ENSURE(noise_sigma >= 0 && std::isfinite(noise_sigma), "TrainingConfig.noise_sigma must be >= 0 (got %g)",
                  noise_sigma);
     PGGPM_ENSURE(ou_theta >= 0 && std::isfinite(ou_theta), "TrainingConfig.ou_theta must be >= 0 (got %g)", ou_theta);
@@ -77,6 +109,33 @@ struct TrainingConfig {
     PGGPM_ENSURE(eval_episodes >= 0, "TrainingConfig.eval_episodes must be >= 0 (got %d)", eval_episodes);
     PGGPM_ENSURE(eval_seed_base >= (std::uint64_t{1} << 31),
                  "TrainingConfig.eval_seed_base must be >= 2^31 so evaluation starts differ from training starts");
+  }
+};
+
+/// The model GPs for the loop: gp::DynamicsModelConfig's paper values (α = 1, l = 7 /
+/// budget 1000 for the transition GP, l = 4 / budget 800 for the reward GP, σn² = 1e-4,
+/// novelty 1e-8) with Δs targets (prior mean 0: an untrained input predicts "no change"),
+/// no scaling. This is the model the GPAcceleration defaults were measured with
+/// (apps/pggpm_experiments' transition + reward pair, now the library adapter).
+inline gp::DynamicsModelConfig default_model_config() {
+  gp::DynamicsModelConfig c;
+  c.target = gp::TransitionTarget::kDelta;
+  return c;
+}
+
+/// Everything one run needs besides the environment and the seed.
+struct LoopConfig {
+  Algorithm algorithm = Algorithm::kPGGPM;
+  DDPGConfig agent;
+  TrainingConfig training;
+  GPAccelerationConfig acceleration;  ///< used by kPGGPM only
+  gp::DynamicsModelConfig model = default_model_config();  ///< used by kPGGPM only
+
+  void validate() const {
+    PGGPM_ENSURE(static_cast<unsigned>(algorithm) <= 1, "LoopConfig.algorithm: unknown value");
+    agent.validate();
+    training.validate();
+    if (algorithm == Algorithm::kPGGPM) acceleration.validate();
   }
 };
 
@@ -94,6 +153,15 @@ struct EpisodeRecord {
   double critic_loss = std::numeric_limits<double>::quiet_NaN();  ///< mean over this episode's updates
   double actor_loss = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t updates = 0;  ///< cumulative agent updates
+  // The model part (zero / NaN for DDPG).
+  std::uint64_t imaginary_samples = 0;  ///< cumulative imagined transitions stored in R_gp
+  std::uint64_t model_fits = 0;         ///< cumulative fits of M
+  std::int64_t transition_basis = 0;    ///< transition GP basis size after the episode
+  std::int64_t reward_basis = 0;        ///< reward GP basis size
+  /// Model one-step error on real transitions it had not seen (B before its last fit):
+  /// mean squared error per observation entry and of the reward.
+  double model_observation_mse = std::numeric_limits<double>::quiet_NaN();
+  double model_reward_mse = std::numeric_limits<double>::quiet_NaN();
 };
 
 template <class Env, class Scalar = float>
@@ -102,10 +170,17 @@ class TrainingLoop {
   static constexpr int S = Env::kObservationDim;
   static constexpr int A = Env::kActionDim;
   using Agent = DDPG<Scalar>;
+  using Model = GPDynamicsAdapter<S, A>;
+  using Acceleration = GPAcceleration<Env, Model, Scalar>;
 
+  /// Plain DDPG (the model part off).
   TrainingLoop(Env train_env, Env eval_env, const DDPGConfig& agent_config, const TrainingConfig& config,
                std::uint64_t seed)
-      : config_((config.validate(), config)),
+      : TrainingLoop(std::move(train_env), std::move(eval_env), ddpg_config(agent_config, config), seed) {}
+
+  TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed)
+      : loop_config_((config.validate(), config)),
+        config_(config.training),
         seed_(seed),
         train_env_(std::move(train_env)),
         eval_env_(std::move(eval_env)),
@@ -113,40 +188,59 @@ class TrainingLoop {
         explore_rng_(SeedSequence(seed, {1})),
         sample_rng_(SeedSequence(seed, {2})),
         reset_rng_(SeedSequence(seed, {3})),
-        agent_(S, train_env_.action_low(), train_env_.action_high(), agent_config, init_rng_),
-        replay_(S, A, config.replay_capacity),
-        batch_(S, A, agent_config.batch_size),
-        gaussian_(noise_scale(train_env_, config.noise_sigma)),
-        ou_(noise_scale(train_env_, config.noise_sigma), config.ou_theta, config.ou_dt) {
+        agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
+        replay_(S, A, config.training.replay_capacity),                                         // line 3
+        batch_(S, A, config.agent.batch_size),
+        gaussian_(noise_scale(train_env_, config.training.noise_sigma)),
+        ou_(noise_scale(train_env_, config.training.noise_sigma), config.training.ou_theta, config.training.ou_dt),
+        actor_(agent_) {
     low_ = train_env_.action_low();
     high_ = train_env_.action_high();
+    if (config.algorithm == Algorithm::kPGGPM)  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
+      acceleration_.emplace(config.acceleration,
+                            Model(gp::DynamicsModel<S, A, double>(config.model),
+                                  std::max<Eigen::Index>(config.acceleration.rollout_batch, 1)),
+                            low_, high_, Pcg64(SeedSequence(seed, {4})));
   }
 
+  TrainingLoop(const TrainingLoop&) = delete;  // actor_ points at agent_
+  TrainingLoop& operator=(const TrainingLoop&) = delete;
+
+  const LoopConfig& loop_config() const { return loop_config_; }
   const TrainingConfig& config() const { return config_; }
+  Algorithm algorithm() const { return loop_config_.algorithm; }
   Agent& agent() { return agent_; }
   const ReplayBuffer<Scalar>& replay() const { return replay_; }
+  /// The model part (null for DDPG).
+  const Acceleration* acceleration() const { return acceleration_ ? &*acceleration_ : nullptr; }
   std::uint64_t episodes() const { return episodes_; }
   std::uint64_t env_steps() const { return env_steps_; }
 
-  /// One training episode, then (if eval_episodes > 0) an evaluation.
+  /// One training episode (Algorithm 2, lines 6–26), then (if eval_episodes > 0) an
+  /// evaluation.
   EpisodeRecord run_episode() {
     EpisodeRecord record;
-    const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
-    Observation s = train_env_.reset(reset_seed);
-    gaussian_.reset();
+    gaussian_.reset();  // line 6
     ou_.reset();
+    const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
+    Observation s = train_env_.reset(reset_seed);  // line 7
     double critic_loss_sum = 0, actor_loss_sum = 0;
     std::uint64_t episode_updates = 0;
-    for (;;) {
-      select_action(s, action_);
-      const auto step = train_env_.step(action_);
-      replay_.add(s, action_, step.reward, step.observation, step.terminated);
+    for (;;) {                                       // line 8
+      select_action(s, action_);                     // line 9
+      const auto step = train_env_.step(action_);    // line 10
       ++env_steps_;
       record.train_return += step.reward;
+      replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
+      if (acceleration_) {
+        acceleration_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
+        acceleration_->maybe_rollout(actor_, replay_);                                // lines 12–16
+      }
       if (env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps)) {
-        for (int u = 0; u < config_.updates_per_step; ++u) {
-          sample_minibatch(batch_);
-          const DDPGUpdateStats stats = agent_.update(batch_);
+        const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
+        for (int u = 0; u < updates; ++u) {
+          sample_minibatch(batch_);                            // line 17
+          const DDPGUpdateStats stats = agent_.update(batch_);  // lines 18–22
           critic_loss_sum += stats.critic_loss;
           actor_loss_sum += stats.actor_loss;
           ++episode_updates;
@@ -155,6 +249,7 @@ class TrainingLoop {
       s = step.observation;
       if (step.terminated || step.truncated) break;
     }
+    if (acceleration_) acceleration_->on_episode_end();  // lines 23–26
     ++episodes_;
     record.episode = episodes_;
     record.env_steps = env_steps_;
@@ -163,6 +258,15 @@ class TrainingLoop {
       record.actor_loss = actor_loss_sum / static_cast<double>(episode_updates);
     }
     record.updates = agent_.updates();
+    if (acceleration_) {
+      const GPAccelerationStats& st = acceleration_->stats();
+      record.imaginary_samples = st.imaginary_samples;
+      record.model_fits = st.fits;
+      record.transition_basis = static_cast<std::int64_t>(acceleration_->transition_basis_size());
+      record.reward_basis = static_cast<std::int64_t>(acceleration_->reward_basis_size());
+      record.model_observation_mse = st.holdout_observation_mse;
+      record.model_reward_mse = st.holdout_reward_mse;
+    }
     if (config_.eval_episodes > 0) record.evaluation = evaluate();
     return record;
   }
@@ -195,12 +299,13 @@ class TrainingLoop {
   }
 
   static constexpr char kTag[5] = "TRLP";
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;
 
-  /// The whole run state between episodes.
+  /// The whole run state between episodes (with the model part, if on).
   std::string save() const {
     io::BinaryWriter w(kTag, kVersion);
     w.pod(seed_);
+    w.pod(static_cast<std::uint8_t>(loop_config_.algorithm));
     w.pod(episodes_);
     w.pod(env_steps_);
     init_rng_.save(w);
@@ -208,30 +313,45 @@ class TrainingLoop {
     sample_rng_.save(w);
     reset_rng_.save(w);
     w.record(agent_.save());
-    w.record(replay_.save());
+    // An empty replay is stored as a flag (a 0-column matrix would reach memcpy(nullptr)).
+    w.boolean(!replay_.empty());
+    if (!replay_.empty()) w.record(replay_.save());
     w.record(gaussian_.save());
     w.record(ou_.save());
+    if (acceleration_) w.record(acceleration_->save());
     return w.finish();
   }
 
+  /// Restores save()'s record into a loop built with the same configuration and seed.
   void load(std::string_view record) {
     io::BinaryReader r(record, kTag, kVersion, "training run");
     const auto seed = r.pod<std::uint64_t>();
     PGGPM_ENSURE(seed == seed_, "training run: stored run has seed %llu, this one %llu",
                  static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed_));
+    const auto algorithm = r.pod<std::uint8_t>();
+    PGGPM_ENSURE(algorithm == static_cast<std::uint8_t>(loop_config_.algorithm),
+                 "training run: stored run is %s, this loop runs %s",
+                 algorithm <= 1 ? algorithm_name(static_cast<Algorithm>(algorithm)) : "an unknown algorithm",
+                 algorithm_name(loop_config_.algorithm));
     const auto episodes = r.pod<std::uint64_t>(), steps = r.pod<std::uint64_t>();
     Pcg64 init, explore, sample, reset;
     init.load(r);
     explore.load(r);
     sample.load(r);
     reset.load(r);
-    const auto agent_record = r.record(), replay_record = r.record(), gaussian_record = r.record(),
-               ou_record = r.record();
+    const auto agent_record = r.record();
+    const bool has_replay = r.boolean();
+    const auto replay_record = has_replay ? r.record() : std::string_view{};
+    const auto gaussian_record = r.record(), ou_record = r.record();
+    const auto acceleration_record = acceleration_ ? r.record() : std::string_view{};
     r.expect_end();
     agent_.load(agent_record);
-    replay_.load(replay_record);
+    ReplayBuffer<Scalar> replay(S, A, replay_.capacity());
+    if (has_replay) replay.load(replay_record);
+    replay_ = std::move(replay);
     gaussian_.load(gaussian_record);
     ou_.load(ou_record);
+    if (acceleration_) acceleration_->load(acceleration_record);
     episodes_ = episodes;
     env_steps_ = steps;
     init_rng_ = init;
@@ -244,10 +364,20 @@ class TrainingLoop {
   using Observation = typename Env::Observation;
   using Action = typename Env::Action;
 
+  static LoopConfig ddpg_config(const DDPGConfig& agent, const TrainingConfig& training) {
+    LoopConfig c;
+    c.algorithm = Algorithm::kDDPG;
+    c.agent = agent;
+    c.training = training;
+    return c;
+  }
+
   static Eigen::VectorXd noise_scale(const Env& env, double sigma) {
     const Eigen::VectorXd half = (env.action_high() - env.action_low()) / 2;
     return sigma * half;
   }
+
+  bool has_model() const { return acceleration_ && acceleration_->has_model(); }
 
   /// Warm-up: uniform in [low, high]. Afterwards: clip(π(s) + N_t, low, high).
   void select_action(const Observation& s, Action& a) {
@@ -263,9 +393,14 @@ class TrainingLoop {
     for (int i = 0; i < A; ++i) a[i] = std::min(std::max(a[i] + n[i], low_[i]), high_[i]);
   }
 
-  /// The minibatch source: R alone for DDPG; Algorithm 2 mixes in R_gp here.
-  void sample_minibatch(ReplayBatch<Scalar>& out) { sample_mixed<Scalar>(replay_, nullptr, 0.0, sample_rng_, out); }
+  /// Line 17: R alone for DDPG; R and R_gp (imaginary_fraction from R_gp once it holds
+  /// samples) for PGGPM.
+  void sample_minibatch(ReplayBatch<Scalar>& out) {
+    if (acceleration_) acceleration_->sample_minibatch(replay_, sample_rng_, out);
+    else sample_mixed<Scalar>(replay_, nullptr, 0.0, sample_rng_, out);
+  }
 
+  LoopConfig loop_config_;
   TrainingConfig config_;
   std::uint64_t seed_;
   Env train_env_, eval_env_;
@@ -275,6 +410,8 @@ class TrainingLoop {
   ReplayBatch<Scalar> batch_;
   GaussianNoise gaussian_;
   OrnsteinUhlenbeckNoise ou_;
+  DDPGActor<Scalar> actor_;
+  std::optional<Acceleration> acceleration_;
   Eigen::VectorXd low_, high_;
   Action action_;
   std::uint64_t episodes_ = 0, env_steps_ = 0;
