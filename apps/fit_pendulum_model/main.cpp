@@ -211,9 +211,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> settings{"paper", "default", "best"};
   bool exact = true;
   // Best settings (scaled units); defaults chosen by a small sweep on seed 0 (see the issue note).
-  std::vector<double> best_ls{2.0, 2.0, 4.0, 8.0};
+  std::vector<double> best_ls{0.7, 0.7, 1.0, 2.0};
   double best_noise = 1e-6, best_nu = 1e-6;
-  std::vector<double> best_reward_ls{2.0, 4.0, 8.0};
+  std::vector<double> best_reward_ls{1.0, 2.0, 4.0};
   double best_reward_noise = 1e-6, best_reward_nu = 1e-6;
   app.add_option("--runs", runs, "independent runs (seeds seed..seed+runs-1)")->check(CLI::Range(1, 100));
   app.add_option("--samples", samples, "training transitions per run")->check(CLI::Range(2, 100000));
