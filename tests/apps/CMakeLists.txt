@@ -5,3 +5,29 @@ target_include_directories(test_apps_common PRIVATE ${PROJECT_SOURCE_DIR}/apps/c
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
 target_link_libraries(test_apps_common PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+
+# The comparison tool itself: a tiny-budget run (outputs, CSV header and rows, config
+# round trip, --jobs independence) and clear failures for bad flags and config keys.
+if(PGGPM_BUILD_APPS)
+  set(_tp_check ${CMAKE_CURRENT_SOURCE_DIR}/check_train_pendulum.cmake)
+  set(_tp_out ${CMAKE_CURRENT_BINARY_DIR}/train_pendulum_out)
+  add_test(NAME apps.train_pendulum.tiny_run
+           COMMAND ${CMAKE_COMMAND} -DMODE=run -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/run
+                   -P ${_tp_check})
+  add_test(NAME apps.train_pendulum.bad_flag
+           COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_flag
+                   "-DARGS=--no_such_flag;1" -DEXPECT=--no_such_flag -P ${_tp_check})
+  add_test(NAME apps.train_pendulum.bad_value
+           COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_value
+                   "-DARGS=--imaginary_fraction;1.5" -DEXPECT=imaginary_fraction -P ${_tp_check})
+  file(WRITE ${_tp_out}/bad_key.json "{\"horizon\": 2, \"no_such_key\": 1}\n")
+  add_test(NAME apps.train_pendulum.bad_json_key
+           COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_key
+                   "-DARGS=--config;${_tp_out}/bad_key.json" -DEXPECT=no_such_key -P ${_tp_check})
+  file(WRITE ${_tp_out}/bad_type.json "{\"horizon\": \"two\"}\n")
+  add_test(NAME apps.train_pendulum.bad_json_type
+           COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_type
+                   "-DARGS=--config;${_tp_out}/bad_type.json" -DEXPECT=horizon -P ${_tp_check})
+  set_tests_properties(apps.train_pendulum.tiny_run apps.train_pendulum.bad_flag apps.train_pendulum.bad_value
+                       apps.train_pendulum.bad_json_key apps.train_pendulum.bad_json_type PROPERTIES TIMEOUT 300)
+endif()

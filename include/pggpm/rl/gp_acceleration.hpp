@@ -76,7 +76,7 @@ template <class M>
 inline constexpr bool is_acceleration_model_v = is_rollout_model_v<M> && detail::has_acceleration_members<M>::value;
 
 /// Algorithm 2's model settings (everything the paper leaves open). Defaults measured
-/// with apps/pggpm_experiments (Pendulum, 128-128 networks, 10 agent updates per real
+/// with the former apps/pggpm_experiments, now train_pendulum (Pendulum, 128-128 networks, 10 agent updates per real
 /// step once the model exists, 4 seeds; the report of issue 5 has the commands); the
 /// paper's own choices are named where it has them.
 struct GPAccelerationConfig {

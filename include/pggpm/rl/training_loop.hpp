@@ -82,7 +82,7 @@ struct TrainingConfig {
   /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
   /// always uses updates_per_step). 10: the model's samples are what make more updates
   /// per real step pay off — measured median 5 episodes to −200 at 10, against never
-  /// within 12 episodes at 1 (issue 5 report, apps/pggpm_experiments, 4 seeds, 128-128).
+  /// within 12 episodes at 1 (issue 5 report: the model-part helper's 4-seed, 128-128 runs, since redone with train_pendulum).
   /// Set it equal to updates_per_step for a comparison at equal update budgets.
   int model_updates_per_step = 10;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
@@ -116,7 +116,7 @@ struct TrainingConfig {
 /// budget 1000 for the transition GP, l = 4 / budget 800 for the reward GP, σn² = 1e-4,
 /// novelty 1e-8) with Δs targets (prior mean 0: an untrained input predicts "no change"),
 /// no scaling. This is the model the GPAcceleration defaults were measured with
-/// (apps/pggpm_experiments' transition + reward pair, now the library adapter).
+/// (the transition + reward pair of the former apps/pggpm_experiments, now rl::GPDynamicsAdapter).
 inline gp::DynamicsModelConfig default_model_config() {
   gp::DynamicsModelConfig c;
   c.target = gp::TransitionTarget::kDelta;

@@ -1,0 +1,88 @@
+# ctest driver for the train_pendulum app (cmake -P). Modes:
+#   -DMODE=run  -DEXE=... -DOUT=...   a tiny-budget comparison; checks that episodes.csv,
+#               config.json and summary.json exist, the CSV header is the tidy header and
+#               that there is one row per (algorithm, seed, episode), and that config.json
+#               is accepted back as --config (and reproduces the CSV bytes but wall_seconds)
+#   -DMODE=fail -DEXE=... -DOUT=... -DARGS="a;b" -DEXPECT=text
+#               must exit non-zero, print EXPECT on stderr and write no outputs
+cmake_minimum_required(VERSION 3.25)
+set(tiny --seeds 0,3 --episodes 2 --actor_hidden 16 --critic_hidden 16 --batch_size 16
+         --eval_episodes 2 --warmup_steps 50 --model_buffer_size 100 --rollout_batch 16
+         --transition_budget 40 --reward_budget 40 --jobs 2 --plot false)
+
+function(strip_wall in out)  # drops the last (wall_seconds) column
+  string(REGEX REPLACE ",[^,\n]*\n" "\n" s "${in}")
+  set(${out} "${s}" PARENT_SCOPE)
+endfunction()
+
+if(MODE STREQUAL "run")
+  file(REMOVE_RECURSE "${OUT}")
+  execute_process(COMMAND "${EXE}" --algo both ${tiny} --out "${OUT}/a"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum failed (${rc}):\n${stdout}\n${stderr}")
+  endif()
+  foreach(f episodes.csv config.json summary.json)
+    if(NOT EXISTS "${OUT}/a/${f}")
+      message(FATAL_ERROR "train_pendulum left no ${f} in ${OUT}/a")
+    endif()
+  endforeach()
+  if(NOT stdout MATCHES "algorithm +seeds +reached" OR NOT stdout MATCHES "\nddpg " OR NOT stdout MATCHES "\npggpm ")
+    message(FATAL_ERROR "no summary table with both algorithms on stdout:\n${stdout}")
+  endif()
+  file(STRINGS "${OUT}/a/episodes.csv" lines)
+  list(LENGTH lines n)
+  if(NOT n EQUAL 9)  # header + 2 algorithms × 2 seeds × 2 episodes
+    message(FATAL_ERROR "episodes.csv has ${n} lines, expected 9")
+  endif()
+  list(GET lines 0 header)
+  set(expected "algorithm,seed,episode,env_steps,imaginary_samples,transition_basis,reward_basis,train_return,eval_mean,eval_std,critic_loss,actor_loss,updates,model_observation_mse,model_reward_mse,wall_seconds")
+  if(NOT header STREQUAL expected)
+    message(FATAL_ERROR "episodes.csv header:\n${header}\nexpected\n${expected}")
+  endif()
+  set(keys "")
+  foreach(i RANGE 1 8)
+    list(GET lines ${i} row)
+    string(REGEX MATCH "^([a-z]+),([0-9]+),([0-9]+),([0-9]+),([0-9]+)," m "${row}")
+    list(APPEND keys "${CMAKE_MATCH_1}/${CMAKE_MATCH_2}/${CMAKE_MATCH_3}")
+    if(CMAKE_MATCH_1 STREQUAL "pggpm" AND CMAKE_MATCH_3 STREQUAL "2" AND NOT CMAKE_MATCH_5 STREQUAL "3200")
+      message(FATAL_ERROR "pggpm episode 2 should have 200 x 16 imaginary samples: ${row}")
+    endif()
+    if(CMAKE_MATCH_1 STREQUAL "ddpg" AND NOT CMAKE_MATCH_5 STREQUAL "0")
+      message(FATAL_ERROR "ddpg has imaginary samples: ${row}")
+    endif()
+  endforeach()
+  string(REPLACE ";" " " keys "${keys}")
+  if(NOT keys STREQUAL "ddpg/0/1 ddpg/0/2 ddpg/3/1 ddpg/3/2 pggpm/0/1 pggpm/0/2 pggpm/3/1 pggpm/3/2")
+    message(FATAL_ERROR "episodes.csv rows: ${keys}")
+  endif()
+  # The resolved config reproduces the run (one job this time): same bytes but wall_seconds.
+  execute_process(COMMAND "${EXE}" --config "${OUT}/a/config.json" --jobs 1 --plot false --out "${OUT}/b"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum --config <its own config.json> failed (${rc}):\n${stderr}")
+  endif()
+  file(READ "${OUT}/a/episodes.csv" a)
+  file(READ "${OUT}/b/episodes.csv" b)
+  strip_wall("${a}" a)
+  strip_wall("${b}" b)
+  if(NOT a STREQUAL b)
+    message(FATAL_ERROR "the same config and seeds gave different CSVs with --jobs 2 and --jobs 1")
+  endif()
+elseif(MODE STREQUAL "fail")
+  file(REMOVE_RECURSE "${OUT}")
+  execute_process(COMMAND "${EXE}" ${ARGS} ${tiny} --out "${OUT}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum ${ARGS} exited 0")
+  endif()
+  string(FIND "${stderr}" "${EXPECT}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "train_pendulum ${ARGS}: stderr does not name '${EXPECT}':\n${stderr}")
+  endif()
+  if(EXISTS "${OUT}/episodes.csv" OR EXISTS "${OUT}/config.json")
+    message(FATAL_ERROR "train_pendulum ${ARGS} failed but wrote outputs in ${OUT}")
+  endif()
+else()
+  message(FATAL_ERROR "MODE must be run or fail")
+endif()
