@@ -65,8 +65,8 @@
 namespace pggpm::gp {
 
 enum class UpdateMode : std::uint8_t {
-  kRobust = 0,  ///< natural parameters (α, C) + guarded Cholesky of K (default)
-  kPaper = 1,   ///< μ, Σ and the rank-one K⁻¹ recursion of the paper (eqs. 17, 18)
+  kRobust = 0,  ///< (μ, Σ) + guarded Cholesky factor of K + jitter·I (default)
+  kPaper = 1,   ///< (μ, Σ) + the rank-one K⁻¹ recursion of the paper (eqs. 17, 18)
 };
 enum class NonNovelPolicy : std::uint8_t {
   kProject = 0,  ///< Csató & Opper: update (μ, Σ) without growing the basis (default)
