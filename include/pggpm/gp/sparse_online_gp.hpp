@@ -284,7 +284,7 @@ class SparseOnlineGP {
     for (Eigen::Index i = 0; i < xs.cols(); ++i) latent_variances[i] = predict_unchecked(xs.col(i), means.col(i), true);
   }
 
-  /// Means only (O(m(d + D)) per input in robust mode; no variance work).
+  /// Means only: O(m(d + D)) per input after one O(m²D) refresh of α following an update.
   void predict_mean(const Eigen::Ref<const InputBatch>& xs, Eigen::Ref<OutputBatch> means) const {
     check_batch(xs, means);
     for (Eigen::Index i = 0; i < xs.cols(); ++i) predict_unchecked(xs.col(i), means.col(i), false);
@@ -321,8 +321,9 @@ class SparseOnlineGP {
 
   /// Recomputes the inverse representation from the basis points: robust, L from K + jI
   /// (raising the jitter ×10, at most 6 times, if K + jI is numerically not positive
-  /// definite); paper, Q = K⁻¹ in place. O(m³), allocation-free. Returns false if it
-  /// could not factorise (the model is then unchanged only in its μ/α and Σ/C parts).
+  /// definite); paper, Q = K⁻¹ in place. O(m³), allocation-free. μ and Σ are never
+  /// touched. Returns false if even the largest jitter failed (the factor is then not
+  /// usable: reset() or load() the model).
   bool refactorize() {
     ++stats_.refactorizations;
     const Eigen::Index m = size_;
