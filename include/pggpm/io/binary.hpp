@@ -20,6 +20,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 
 #include "pggpm/core/assert.hpp"
 
@@ -155,20 +156,11 @@ class BinaryReader {
   template <class Derived>
   void matrix(Eigen::PlainObjectBase<Derived>& m, Eigen::Index rows = -1, Eigen::Index cols = -1) {
     using Scalar = typename Derived::Scalar;
-    const auto r = pod<std::int64_t>();
-    const auto c = pod<std::int64_t>();
-    const auto width = pod<std::uint8_t>();
-    PGGPM_ENSURE(width == sizeof(Scalar), "%s: stored scalar is %u bytes wide, this build expects %zu", what_,
-                 static_cast<unsigned>(width), sizeof(Scalar));
-    PGGPM_ENSURE(r >= 0 && c >= 0, "%s: negative matrix size", what_);
-    PGGPM_ENSURE((rows < 0 || r == rows) && (cols < 0 || c == cols),
-                 "%s: stored matrix is %lldx%lld, expected %lldx%lld", what_, static_cast<long long>(r),
-                 static_cast<long long>(c), static_cast<long long>(rows), static_cast<long long>(cols));
+    const auto [r, c] = matrix_header<Scalar>(rows, cols);
     PGGPM_ENSURE((Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == r) &&
                      (Derived::ColsAtCompileTime == Eigen::Dynamic || Derived::ColsAtCompileTime == c),
                  "%s: stored matrix is %lldx%lld, which this type cannot hold", what_, static_cast<long long>(r),
                  static_cast<long long>(c));
-    need(static_cast<std::uint64_t>(r) * static_cast<std::uint64_t>(c) * sizeof(Scalar));
     m.resize(r, c);
     const std::size_t bytes = static_cast<std::size_t>(r * c) * sizeof(Scalar);
     if (bytes > 0) std::memcpy(m.data(), data_.data() + pos_, bytes);  // an empty matrix may hold no buffer
@@ -179,15 +171,7 @@ class BinaryReader {
   template <class Derived>
   void matrix_into(Eigen::DenseBase<Derived>& block) {
     using Scalar = typename Derived::Scalar;
-    const auto r = pod<std::int64_t>();
-    const auto c = pod<std::int64_t>();
-    const auto width = pod<std::uint8_t>();
-    PGGPM_ENSURE(width == sizeof(Scalar), "%s: stored scalar is %u bytes wide, this build expects %zu", what_,
-                 static_cast<unsigned>(width), sizeof(Scalar));
-    PGGPM_ENSURE(r == block.rows() && c == block.cols(), "%s: stored matrix is %lldx%lld, expected %lldx%lld",
-                 what_, static_cast<long long>(r), static_cast<long long>(c), static_cast<long long>(block.rows()),
-                 static_cast<long long>(block.cols()));
-    need(static_cast<std::uint64_t>(r) * static_cast<std::uint64_t>(c) * sizeof(Scalar));
+    const auto [r, c] = matrix_header<Scalar>(block.rows(), block.cols());
     for (Eigen::Index j = 0; j < c; ++j)
       for (Eigen::Index i = 0; i < r; ++i) block(i, j) = pod<Scalar>();
   }
@@ -198,6 +182,25 @@ class BinaryReader {
   }
 
  private:
+  // Reads and checks a matrix header (size, scalar width) and that its data is present.
+  template <class Scalar>
+  std::pair<std::int64_t, std::int64_t> matrix_header(Eigen::Index rows, Eigen::Index cols) {
+    const auto r = pod<std::int64_t>();
+    const auto c = pod<std::int64_t>();
+    const auto width = pod<std::uint8_t>();
+    PGGPM_ENSURE(width == sizeof(Scalar), "%s: stored scalar is %u bytes wide, this build expects %zu", what_,
+                 static_cast<unsigned>(width), sizeof(Scalar));
+    PGGPM_ENSURE(r >= 0 && c >= 0, "%s: negative matrix size", what_);
+    PGGPM_ENSURE((rows < 0 || r == rows) && (cols < 0 || c == cols),
+                 "%s: stored matrix is %lldx%lld, expected %lldx%lld", what_, static_cast<long long>(r),
+                 static_cast<long long>(c), static_cast<long long>(rows), static_cast<long long>(cols));
+    const std::uint64_t room = (end_ - pos_) / sizeof(Scalar);  // elements left, without overflow
+    PGGPM_ENSURE(c == 0 || static_cast<std::uint64_t>(r) <= room / static_cast<std::uint64_t>(c),
+                 "%s: truncated (a %lldx%lld matrix does not fit in the %zu bytes left)", what_,
+                 static_cast<long long>(r), static_cast<long long>(c), end_ - pos_);
+    return {r, c};
+  }
+
   void need(std::uint64_t n) const {
     PGGPM_ENSURE(n <= end_ - pos_, "%s: truncated (needs %llu more bytes at offset %zu, %zu left)", what_,
                  static_cast<unsigned long long>(n), pos_, end_ - pos_);
