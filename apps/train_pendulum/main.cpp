@@ -61,7 +61,8 @@ namespace gp = pggpm::gp;
 struct Settings {
   std::string algo = "both";
   /// 10 seeds, 30 episodes: the issue's measurement. 128-128 networks below keep it at
-  /// a few minutes on 2 cores (issue 5 report).
+  /// 325 s of CPU time in all (about 3 minutes on 2 free cores; 763 s wall measured on 2
+  /// cores shared with other builds, load ≈ 7; issue 5 report).
   std::string seeds = "0-9";
   int episodes = 30;
   double threshold = -200;  ///< "good control" (paper Fig. 3; facts.md §3)
@@ -71,9 +72,10 @@ struct Settings {
   std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
 
   Settings() {
-    // 128-128 instead of the library's 400-300 (DDPG paper): about 10× faster per update,
-    // and PGGPM measured as good with it (median 5 episodes to −200, 4 seeds; issue 5
-    // report). DDPG's numbers at 128-128 are in the same report.
+    // 128-128 instead of the library's 400-300 (DDPG paper): about 10× faster per update.
+    // Measured with this default command (issue 5 report): PGGPM median 7.5 [6, 14]
+    // episodes to −200, final −151.5 ± 22; DDPG (1 update per step) 25.5 [18.2, never],
+    // 7 of 10 seeds (with 400-300, issue 4: ≈ 22, 8 of 10).
     loop.agent.actor_hidden = {128, 128};
     loop.agent.critic_hidden = {128, 128};
     const auto to_std = [](const Eigen::VectorXd& v) {

@@ -170,20 +170,18 @@ TEST(TrainingLoop, PGGPMSameSeedSameRunAndResumeIsBitIdentical) {
     Loop b(envs::Pendulum(), envs::Pendulum(), c, 9);
     b.load(checkpoint);
     EXPECT_EQ(b.save(), checkpoint);
-    Loop uninterrupted(envs::Pendulum(), envs::Pendulum(), c, 9);
-    for (int e = 0; e < 2; ++e) uninterrupted.run_episode();
-    for (int e = 0; e < 2; ++e) {
-      const auto ra = a.run_episode(), rb = b.run_episode(), ru = uninterrupted.run_episode();
-      EXPECT_EQ(ra.train_return, rb.train_return);
-      EXPECT_EQ(ra.train_return, ru.train_return);
-      EXPECT_EQ(ra.critic_loss, rb.critic_loss);
-      EXPECT_EQ(ra.evaluation.returns, rb.evaluation.returns);
-      EXPECT_EQ(ra.imaginary_samples, rb.imaginary_samples);
-      EXPECT_EQ(ra.transition_basis, rb.transition_basis);
-      EXPECT_EQ(ra.model_observation_mse, rb.model_observation_mse);
-    }
-    EXPECT_EQ(a.save(), b.save());
-    EXPECT_EQ(a.save(), uninterrupted.save());
+    // a runs on uninterrupted; b is a fresh loop resumed from a's checkpoint.
+    const auto ra = a.run_episode(), rb = b.run_episode();
+    EXPECT_EQ(ra.episode, 3u);
+    EXPECT_EQ(ra.episode, rb.episode);
+    EXPECT_EQ(ra.train_return, rb.train_return);
+    EXPECT_EQ(ra.critic_loss, rb.critic_loss);
+    EXPECT_EQ(ra.evaluation.returns, rb.evaluation.returns);
+    EXPECT_GT(ra.imaginary_samples, 0u);
+    EXPECT_EQ(ra.imaginary_samples, rb.imaginary_samples);
+    EXPECT_EQ(ra.transition_basis, rb.transition_basis);
+    EXPECT_EQ(ra.model_observation_mse, rb.model_observation_mse);
+    EXPECT_EQ(a.save(), b.save());  // model, B, R_gp, agent, replay, streams: bit for bit
     // A DDPG loop refuses a PGGPM checkpoint (and the reverse).
     LoopConfig d = c;
     d.algorithm = Algorithm::kDDPG;

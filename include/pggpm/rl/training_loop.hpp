@@ -82,7 +82,8 @@ struct TrainingConfig {
   /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
   /// always uses updates_per_step). 10: the model's samples are what make more updates
   /// per real step pay off — measured median 5 episodes to −200 at 10, against never
-  /// within 12 episodes at 1 (issue 5 report: the model-part helper's 4-seed, 128-128 runs, since redone with train_pendulum).
+  /// within 12 episodes at 1 (issue 5 report: the model-part helper's 4-seed, 128-128 runs).
+  /// train_pendulum's default run (10 seeds, 30 episodes): PGGPM median 7.5 episodes.
   /// Set it equal to updates_per_step for a comparison at equal update budgets.
   int model_updates_per_step = 10;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
