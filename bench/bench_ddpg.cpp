@@ -1,10 +1,14 @@
 // The DDPG update (targets, critic step, actor step, soft updates) and single-observation
-// actor inference, with a large square GEMM in the same binary as the roofline.
+// actor inference (DDPG::act and nn::FrozenPolicy::act), with two rooflines in the same
+// binary: a large square GEMM (compute) and one pass over the frozen policy's weights
+// (memory: single-observation inference reads each weight once for two flops, so it is
+// bound by the rate at which the ~0.5 MB of weights stream out of L2).
 //
 //   bench_ddpg --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Counters: flops = arithmetic of the update's matrix products (multiply-adds × 2);
-// GFLOPS = flops / time. Quote each case as GFLOPS / GEMM GFLOPS of the same run.
+// Counters: flops = arithmetic of the matrix products (multiply-adds × 2); GFLOPS =
+// flops / time; GBps = bytes of weights read / time. Quote the update cases as GFLOPS /
+// GEMM GFLOPS of the same run, inference also as WeightStream time / inference time.
 // GCC 12 + Eigen 3.4 + AVX-512 report a false -Wmaybe-uninitialized inside Eigen's float
 // GEMM packing; it can only be silenced before the first Eigen include.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -16,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "pggpm/core/rng.hpp"
+#include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/rl/ddpg.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
@@ -83,6 +88,60 @@ void BM_ActorInference(benchmark::State& state) {
       benchmark::Counter(2 * macs({3, h1, h2, 1}) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The same actor frozen (nn::FrozenPolicy): one observation, float in, float out.
+void BM_FrozenPolicyInference(benchmark::State& state) {
+  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
+  DDPGConfig config;
+  config.actor_hidden = {h1, h2};
+  config.critic_hidden = {h1, h2};
+  config.batch_size = 1;
+  Pcg64 rng(1);
+  DDPG<float> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  float s[3] = {0.3f, -0.9f, 1.5f};
+  float a[1];
+  for (auto _ : state) {
+    policy.act(s, a);
+    benchmark::DoNotOptimize(a);
+    s[2] += 1e-6f;
+  }
+  const double weights = macs({3, h1, h2, 1}) + h1 + h2 + 1;
+  state.counters["GFLOPS"] =
+      benchmark::Counter(2 * macs({3, h1, h2, 1}) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GBps"] = benchmark::Counter(4 * weights * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The memory roofline of inference: one pass over the frozen policy's packed weights and
+// biases (the bytes act() reads, padding included), summed with eight independent vector
+// accumulators, as fast as a read can go. Compare its time with the inference time.
+void BM_WeightStream(benchmark::State& state) {
+  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
+  DDPGConfig config;
+  config.actor_hidden = {h1, h2};
+  config.batch_size = 1;
+  Pcg64 rng(1);
+  DDPG<float> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  const pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  const auto& last = policy.packed_layer(policy.num_layers() - 1);
+  const float* begin = policy.packed_layer(0).w;
+  const float* end = last.b + last.out;
+  using V = pggpm::nn::detail::MatVecNative;
+  using pggpm::nn::detail::matvec_load;
+  constexpr int L = pggpm::nn::detail::kMatVecNativeLanes;
+  const std::size_t n = static_cast<std::size_t>(end - begin) / (8 * L) * (8 * L);
+  for (auto _ : state) {
+    V acc[8] = {};
+    for (std::size_t i = 0; i < n; i += 8 * L)
+      for (int k = 0; k < 8; ++k) acc[k] += matvec_load<V>(begin + i + L * k);
+    for (int k = 1; k < 8; ++k) acc[0] += acc[k];
+    V total = acc[0];  // (taking acc's address would keep the accumulators in memory)
+    benchmark::DoNotOptimize(total);
+  }
+  state.counters["KB"] = static_cast<double>(n) * 4 / 1000;
+  state.counters["GBps"] = benchmark::Counter(static_cast<double>(n) * 4 * 1e-9,
+                                              benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // The roofline: a large square GEMM through Eigen (single-threaded here).
 template <class Scalar>
 void BM_GEMM(benchmark::State& state) {
@@ -109,3 +168,5 @@ BENCHMARK_TEMPLATE(BM_DDPGUpdate, float)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DDPGUpdate, double)->Args({400, 300, 64})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ActorInference, float)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrozenPolicyInference)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WeightStream)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);

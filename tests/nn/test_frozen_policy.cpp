@@ -50,6 +50,10 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
+#ifdef PGGPM_EXPECT_NATIVE_LANES  // the SSE build of this file (tests/nn/CMakeLists.txt)
+static_assert(pggpm::nn::detail::kMatVecNativeLanes == PGGPM_EXPECT_NATIVE_LANES, "wrong kernel width");
+#endif
+
 namespace pggpm::nn {
 namespace {
 

@@ -14,11 +14,15 @@
 //
 // update(batch) does one step of all of it and does not care where the batch came
 // from (real replay, imaginary replay, a mix). act() and update() allocate nothing and
-// run with denormals flushed to zero (see nn/denormals.hpp).
+// run with denormals flushed to zero (see nn/denormals.hpp). DDPG<float>::act runs the
+// single-vector kernel of nn/detail/matvec.hpp (as nn::FrozenPolicy does) on the actor's
+// weights, so it leaves the actor's batch activations untouched.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "pggpm/core/assert.hpp"
@@ -26,6 +30,7 @@
 #include "pggpm/io/binary.hpp"
 #include "pggpm/nn/adam.hpp"
 #include "pggpm/nn/denormals.hpp"
+#include "pggpm/nn/detail/matvec.hpp"
 #include "pggpm/nn/init.hpp"
 #include "pggpm/nn/mlp.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
@@ -117,6 +122,10 @@ class DDPG {
     dloss_dq_ = Row::Zero(n);
     dloss_daction_ = Matrix::Zero(action_dim_, n);
     observation_ = Matrix::Zero(observation_dim, 1);
+    Index widest = 0;
+    for (int l = 0; l < actor_.num_layers(); ++l) widest = std::max(widest, actor_.layer(l).output_dim());
+    act_scratch_a_ = Vector::Zero(widest);
+    act_scratch_b_ = Vector::Zero(widest);
   }
 
   const DDPGConfig& config() const { return config_; }
@@ -146,10 +155,31 @@ class DDPG {
                  static_cast<long long>(action.size()), static_cast<long long>(action_dim_));
     const nn::ScopedFlushDenormals flush;
     for (Index i = 0; i < observation_dim_; ++i) observation_(i, 0) = static_cast<Scalar>(observation.coeff(i));
-    const auto out = actor_.forward(observation_);
     using OutScalar = typename DerivedAct::Scalar;
-    for (Index i = 0; i < action_dim_; ++i)
-      action.coeffRef(i) = static_cast<OutScalar>(action_center_[i] + action_scale_[i] * out(i, 0));
+    if constexpr (std::is_same_v<Scalar, float>) {
+      // One observation: the single-vector kernel FrozenPolicy uses, reading the actor's
+      // own column-major weights in place (the batched GEMM path costs ~2x here).
+      const float* x = observation_.data();
+      for (int l = 0; l < actor_.num_layers(); ++l) {
+        nn::detail::MatVecLayer layer;
+        layer.w = actor_.weight(l).data();
+        layer.b = actor_.bias(l).data();
+        layer.in = static_cast<int>(actor_.layer(l).input_dim());
+        layer.out = static_cast<int>(actor_.layer(l).output_dim());
+        layer.ld = layer.out;
+        layer.layout = nn::detail::MatVecLayout::kColumnMajor;
+        layer.activation = static_cast<nn::detail::MatVecActivation>(actor_.layer(l).activation());
+        float* y = (l % 2 == 0 ? act_scratch_a_ : act_scratch_b_).data();
+        nn::detail::matvec_layer(layer, x, y);
+        x = y;
+      }
+      for (Index i = 0; i < action_dim_; ++i)
+        action.coeffRef(i) = static_cast<OutScalar>(action_center_[i] + action_scale_[i] * x[i]);
+    } else {
+      const auto out = actor_.forward(observation_);
+      for (Index i = 0; i < action_dim_; ++i)
+        action.coeffRef(i) = static_cast<OutScalar>(action_center_[i] + action_scale_[i] * out(i, 0));
+    }
   }
   template <class DerivedObs, class DerivedAct>
   void act(const Eigen::MatrixBase<DerivedObs>& observation, Eigen::MatrixBase<DerivedAct>&& action) {
@@ -338,6 +368,7 @@ class DDPG {
   Network actor_, critic_, target_actor_, target_critic_;
   nn::Adam<Scalar> actor_optimizer_, critic_optimizer_;
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
+  Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
   Row targets_, dloss_dq_;
   std::uint64_t updates_ = 0;
 };

@@ -6,7 +6,8 @@
 // ~486 KB of weights: about two flops per weight loaded, so the time is the time to
 // stream the weights out of L2 once. The kernel is written for that:
 //   * the product is a sequence of axpys, y += W(:, j) x_j, over a panel of up to
-//     kPanelRows = 128 rows held in eight 16-wide accumulators (registers), so every
+//     kPanelRows = 128 rows held in eight vector accumulators (registers; 16 floats wide
+//     with AVX-512, more chunks of narrower ones elsewhere), so every
 //     weight is loaded once, by a vector load, and never any partial sum;
 //   * the accumulators start at the bias and the activation runs on the finished rows
 //     while they are still in L1: no temporaries, no second pass over memory;
@@ -25,12 +26,22 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <utility>
 
 namespace pggpm::nn::detail {
 
+// The packed layout works in blocks of 16 rows (one AVX-512 register); the kernel
+// covers a block with 16 / kMatVecNativeLanes native vectors, so the layout and the
+// record are the same on every target and only the instruction width changes.
 #if defined(__GNUC__) || defined(__clang__)
 #define PGGPM_MATVEC_VECTOR_EXTENSIONS 1
-typedef float MatVecF16 __attribute__((vector_size(64)));
+#if defined(__AVX512F__)
+typedef float MatVecNative __attribute__((vector_size(64)));
+#elif defined(__AVX__)
+typedef float MatVecNative __attribute__((vector_size(32)));
+#else
+typedef float MatVecNative __attribute__((vector_size(16)));  // SSE, NEON, or scalar code
+#endif
 typedef float MatVecF4 __attribute__((vector_size(16)));
 #else
 #define PGGPM_MATVEC_VECTOR_EXTENSIONS 0
@@ -52,13 +63,15 @@ struct MatVecArray {
   }
   friend MatVecArray operator+(MatVecArray a, const MatVecArray& b) { return a += b; }
 };
-typedef MatVecArray<16> MatVecF16;
+typedef MatVecArray<4> MatVecNative;
 typedef MatVecArray<4> MatVecF4;
 #endif
 
-inline constexpr int kMatVecLanes = 16;                      ///< rows per wide vector
-inline constexpr int kMatVecPanelVectors = 8;                ///< wide vectors per full panel
-inline constexpr int kPanelRows = kMatVecLanes * kMatVecPanelVectors;
+inline constexpr int kMatVecLanes = 16;                      ///< rows per block of the packed layout
+inline constexpr int kMatVecPanelVectors = 8;                ///< accumulators of a full panel
+inline constexpr int kPanelRows = kMatVecLanes * 8;          ///< rows per panel of the packed layout
+inline constexpr int kMatVecNativeLanes = static_cast<int>(sizeof(MatVecNative) / sizeof(float));
+static_assert(kMatVecLanes % kMatVecNativeLanes == 0, "a 16-row block must be whole native vectors");
 
 /// The element-wise activation after a layer (the values of nn::Activation).
 enum class MatVecActivation : unsigned char { kIdentity = 0, kReLU = 1, kTanh = 2 };
@@ -128,33 +141,53 @@ inline void matvec_panel(const float* w, std::ptrdiff_t cs, const float* x, int 
   for (int k = 0; k < P; ++k) matvec_store(y + k * L, acc[0][k]);
 }
 
-/// A panel of `vectors` (1..8) wide vectors.
-inline void matvec_wide_panel(int vectors, const float* w, std::ptrdiff_t cs, const float* x, int in, const float* b,
-                              float* y) {
-  switch (vectors) {
-    case 1: matvec_panel<MatVecF16, 1>(w, cs, x, in, b, y); break;
-    case 2: matvec_panel<MatVecF16, 2>(w, cs, x, in, b, y); break;
-    case 3: matvec_panel<MatVecF16, 3>(w, cs, x, in, b, y); break;
-    case 4: matvec_panel<MatVecF16, 4>(w, cs, x, in, b, y); break;
-    case 5: matvec_panel<MatVecF16, 5>(w, cs, x, in, b, y); break;
-    case 6: matvec_panel<MatVecF16, 6>(w, cs, x, in, b, y); break;
-    case 7: matvec_panel<MatVecF16, 7>(w, cs, x, in, b, y); break;
-    default: matvec_panel<MatVecF16, 8>(w, cs, x, in, b, y); break;
+/// Most accumulators one pass holds: all but a few of the vector registers (32 with
+/// AVX-512, 16 with AVX or SSE).
+#if defined(__AVX512F__)
+inline constexpr int kMatVecMaxVectors = 28;
+#else
+inline constexpr int kMatVecMaxVectors = 12;
+#endif
+
+template <std::size_t... I>
+inline void matvec_panel_of(int vectors, const float* w, std::ptrdiff_t cs, const float* x, int in, const float* b,
+                            float* y, std::index_sequence<I...>) {
+  using Panel = void (*)(const float*, std::ptrdiff_t, const float*, int, const float*, float*);
+  static constexpr Panel panels[] = {&matvec_panel<MatVecNative, static_cast<int>(I) + 1>...};
+  panels[vectors - 1](w, cs, x, in, b, y);
+}
+
+/// `rows` rows (a multiple of kMatVecNativeLanes) whose column j starts at w + j cs, in
+/// passes of at most `max_vectors` native vectors; every weight is read once. With
+/// contiguous columns (an MLP's layout) one pass over all rows streams the matrix front
+/// to back; the packed layout's panels are contiguous whatever the pass width.
+inline void matvec_rows(int rows, int max_vectors, const float* w, std::ptrdiff_t cs, const float* x, int in,
+                        const float* b, float* y) {
+  constexpr int L = kMatVecNativeLanes;
+  if (max_vectors > kMatVecMaxVectors) max_vectors = kMatVecMaxVectors;
+  // Equal passes (400 rows of AVX-512: one pass of 25, not 24 + 1).
+  const int total = rows / L;
+  const int passes = (total + max_vectors - 1) / max_vectors;
+  for (int v0 = 0, p = 0; p < passes; ++p) {
+    const int vectors = (total - v0) / (passes - p);
+    matvec_panel_of(vectors, w + v0 * L, cs, x, in, b + v0 * L, y + v0 * L,
+                    std::make_index_sequence<static_cast<std::size_t>(kMatVecMaxVectors)>{});
+    v0 += vectors;
   }
 }
 
 /// b + w · x for one contiguous row of n weights.
 inline float matvec_dot(const float* w, const float* x, int n, float b) {
-  MatVecF16 a0{}, a1{}, a2{}, a3{};
-  constexpr int L = static_cast<int>(sizeof(MatVecF16) / sizeof(float));
+  MatVecNative a0{}, a1{}, a2{}, a3{};
+  constexpr int L = kMatVecNativeLanes;
   int j = 0;
   for (; j + 4 * L <= n; j += 4 * L) {
-    a0 += matvec_load<MatVecF16>(w + j) * matvec_load<MatVecF16>(x + j);
-    a1 += matvec_load<MatVecF16>(w + j + L) * matvec_load<MatVecF16>(x + j + L);
-    a2 += matvec_load<MatVecF16>(w + j + 2 * L) * matvec_load<MatVecF16>(x + j + 2 * L);
-    a3 += matvec_load<MatVecF16>(w + j + 3 * L) * matvec_load<MatVecF16>(x + j + 3 * L);
+    a0 += matvec_load<MatVecNative>(w + j) * matvec_load<MatVecNative>(x + j);
+    a1 += matvec_load<MatVecNative>(w + j + L) * matvec_load<MatVecNative>(x + j + L);
+    a2 += matvec_load<MatVecNative>(w + j + 2 * L) * matvec_load<MatVecNative>(x + j + 2 * L);
+    a3 += matvec_load<MatVecNative>(w + j + 3 * L) * matvec_load<MatVecNative>(x + j + 3 * L);
   }
-  for (; j + L <= n; j += L) a0 += matvec_load<MatVecF16>(w + j) * matvec_load<MatVecF16>(x + j);
+  for (; j + L <= n; j += L) a0 += matvec_load<MatVecNative>(w + j) * matvec_load<MatVecNative>(x + j);
   a0 += a1 + a2 + a3;
   float lanes[L];
   matvec_store(lanes, a0);
@@ -184,8 +217,8 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y) {
       const int rows = padded_rows(l.out);
       for (int r0 = 0; r0 < rows; r0 += kPanelRows) {
         const int panel_rows = rows - r0 < kPanelRows ? rows - r0 : kPanelRows;
-        matvec_wide_panel(panel_rows / kMatVecLanes, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows, x,
-                          l.in, l.b + r0, y + r0);
+        matvec_rows(panel_rows, kMatVecPanelVectors, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows, x,
+                    l.in, l.b + r0, y + r0);
       }
       matvec_activate(l.activation, y, rows);
       return;
@@ -198,13 +231,10 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y) {
         y[0] = matvec_dot(l.w, x, l.in, l.b[0]);
         break;
       }
-      const int wide = l.out / kMatVecLanes * kMatVecLanes;
-      for (int r0 = 0; r0 < wide; r0 += kPanelRows) {
-        const int panel_rows = wide - r0 < kPanelRows ? wide - r0 : kPanelRows;
-        matvec_wide_panel(panel_rows / kMatVecLanes, l.w + r0, l.ld, x, l.in, l.b + r0, y + r0);
-      }
+      const int wide = l.out / kMatVecNativeLanes * kMatVecNativeLanes;
+      matvec_rows(wide, kMatVecMaxVectors, l.w, l.ld, x, l.in, l.b, y);
       int r0 = wide;
-      switch ((l.out - r0) / 4) {  // 0..3 vectors of four rows
+      switch ((l.out - r0) / 4) {  // 0..3 vectors of four rows (fewer than a native vector)
         case 1: matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 4; break;
         case 2: matvec_panel<MatVecF4, 2>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 8; break;
         case 3: matvec_panel<MatVecF4, 3>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 12; break;
