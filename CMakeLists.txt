@@ -39,9 +39,12 @@ add_library(pggpm_build_flags INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(pggpm_build_flags INTERFACE -Wall -Wextra -Wpedantic)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # GCC 12 reports false (maybe-)uninitialized values inside Eigen 3.4's AVX-512 float
-    # GEMM kernels (inlined into our code, so the system-header exemption misses them).
-    target_compile_options(pggpm_build_flags INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized)
+    # GCC 12 at -O3 with AVX-512 reports false (maybe-)uninitialized values and array
+    # bounds inside Eigen 3.4's packet kernels (GEMM packing; a fixed-size vector copied into
+    # a dynamic column). They are inlined into our code, so the system-header exemption
+    # misses them.
+    target_compile_options(pggpm_build_flags INTERFACE
+      -Wno-maybe-uninitialized -Wno-uninitialized -Wno-array-bounds)
   endif()
   if(PGGPM_WERROR)
     target_compile_options(pggpm_build_flags INTERFACE -Werror)

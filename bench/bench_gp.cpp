@@ -8,12 +8,6 @@
 //   the same 2000 points (kernel matrix, Cholesky, solve).
 //
 //   build/release/bench/bench_gp --benchmark_min_time=0.2
-// GCC 12 + AVX-512 reports false -Wmaybe-uninitialized / -Warray-bounds inside Eigen's
-// intrinsics (see include/pggpm/nn/gemm.hpp); silence them for this file only.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Warray-bounds"
-#endif
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
