@@ -1,7 +1,36 @@
 #pragma once
-// Umbrella header: everything in the header-only library.
+// Umbrella header: the whole header-only library. Each header also compiles on its own;
+// include only what you use to keep build times short.
 
 #include "pggpm/version.hpp"
+
 #include "pggpm/core/assert.hpp"
+#include "pggpm/core/fp.hpp"
+#include "pggpm/core/rng.hpp"
+
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/file.hpp"
+
+#include "pggpm/envs/environment.hpp"
+#include "pggpm/envs/pendulum.hpp"
+#include "pggpm/envs/step_result.hpp"
+
+#include "pggpm/gp/dynamics_model.hpp"
+#include "pggpm/gp/kernel.hpp"
+#include "pggpm/gp/scaling.hpp"
+#include "pggpm/gp/sparse_online_gp.hpp"
+
+#include "pggpm/nn/activation.hpp"
+#include "pggpm/nn/adam.hpp"
+#include "pggpm/nn/dense.hpp"
+#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/init.hpp"
+#include "pggpm/nn/mlp.hpp"
+
+#include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/gp_acceleration.hpp"
+#include "pggpm/rl/gp_dynamics_adapter.hpp"
+#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/noise.hpp"
+#include "pggpm/rl/replay_buffer.hpp"
+#include "pggpm/rl/training_loop.hpp"

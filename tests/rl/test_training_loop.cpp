@@ -222,6 +222,9 @@ TEST(TrainingLoop, RejectsBadConfig) {
 // the untrained policy scores about −1400 on these starts and this seed reaches about
 // −200; the check asks for a gain of 400 or more at the best evaluation.
 TEST(TrainingLoop, SmokeRunLearns) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a learning check: it runs in the release suite (minutes under the sanitizers)";
+#endif
   DDPGConfig c;
   c.actor_hidden = {128, 128};
   c.critic_hidden = {128, 128};
