@@ -158,9 +158,7 @@ inline void matvec_panel_of(int vectors, const float* w, std::ptrdiff_t cs, cons
 }
 
 /// `rows` rows (a multiple of kMatVecNativeLanes) whose column j starts at w + j cs, in
-/// passes of at most `max_vectors` native vectors; every weight is read once. With
-/// contiguous columns (an MLP's layout) one pass over all rows streams the matrix front
-/// to back; the packed layout's panels are contiguous whatever the pass width.
+/// near-equal passes of at most `max_vectors` native vectors; every weight is read once.
 inline void matvec_rows(int rows, int max_vectors, const float* w, std::ptrdiff_t cs, const float* x, int in,
                         const float* b, float* y) {
   constexpr int L = kMatVecNativeLanes;
@@ -231,8 +229,11 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y) {
         y[0] = matvec_dot(l.w, x, l.in, l.b[0]);
         break;
       }
+      // Passes of eight vectors, not one pass over all rows: measured on the 400-300
+      // actor (AVX-512), 5.7 µs against 6.4 µs. The 300-row layer's columns start off
+      // 64-byte boundaries, so most loads split across cache lines either way.
       const int wide = l.out / kMatVecNativeLanes * kMatVecNativeLanes;
-      matvec_rows(wide, kMatVecMaxVectors, l.w, l.ld, x, l.in, l.b, y);
+      matvec_rows(wide, kMatVecPanelVectors, l.w, l.ld, x, l.in, l.b, y);
       int r0 = wide;
       switch ((l.out - r0) / 4) {  // 0..3 vectors of four rows (fewer than a native vector)
         case 1: matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 4; break;
