@@ -31,3 +31,11 @@ if(PGGPM_BUILD_APPS)
   set_tests_properties(apps.train_pendulum.tiny_run apps.train_pendulum.bad_flag apps.train_pendulum.bad_value
                        apps.train_pendulum.bad_json_key apps.train_pendulum.bad_json_type PROPERTIES TIMEOUT 300)
 endif()
+
+# The model-fitting experiment (paper Figs. 1-2) with a tiny budget, and a bad flag.
+if(PGGPM_BUILD_APPS)
+  add_test(NAME apps.fit_pendulum_model.tiny_run
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fit_pendulum_model>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fit_pendulum_model_out -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fit_pendulum_model.cmake)
+  set_tests_properties(apps.fit_pendulum_model.tiny_run PROPERTIES TIMEOUT 300)
+endif()
