@@ -531,8 +531,11 @@ class SparseOnlineGP {
     basis_.setZero(cap, d);
     mean_.setZero(cap, output_dim_);
     alpha_.setZero(cap, output_dim_);
-    cov_.setZero(cap, cap);
-    kfac_.setZero(cap, cap);
+    // Σ and the factor are read only in the lower triangle of their leading m × m block,
+    // which grow() writes row by row: leaving the capacity unwritten keeps construction
+    // from touching (page-faulting) (budget + 1)² entries twice that a model may never use.
+    cov_.resize(cap, cap);
+    kfac_.resize(cap, cap);
     diag_q_.setZero(cap);
     k_.setZero(cap);
     v1_.setZero(cap);
