@@ -68,15 +68,21 @@ void BM_DDPGUpdate(benchmark::State& state) {
   state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// A single-observation DDPG agent on Pendulum's dimensions with h1-h2 networks.
+template <class Scalar>
+DDPG<Scalar> inference_agent(const benchmark::State& state) {
+  DDPGConfig config;
+  config.actor_hidden = {static_cast<int>(state.range(0)), static_cast<int>(state.range(1))};
+  config.critic_hidden = config.actor_hidden;
+  config.batch_size = 1;
+  Pcg64 rng(1);
+  return DDPG<Scalar>(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+}
+
 template <class Scalar>
 void BM_ActorInference(benchmark::State& state) {
   const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
-  DDPGConfig config;
-  config.actor_hidden = {h1, h2};
-  config.critic_hidden = {h1, h2};
-  config.batch_size = 1;
-  Pcg64 rng(1);
-  DDPG<Scalar> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  DDPG<Scalar> agent = inference_agent<Scalar>(state);
   Eigen::Vector3d s(0.3, -0.9, 1.5);
   Eigen::Matrix<double, 1, 1> a;
   for (auto _ : state) {
@@ -91,12 +97,7 @@ void BM_ActorInference(benchmark::State& state) {
 // The same actor frozen (nn::FrozenPolicy): one observation, float in, float out.
 void BM_FrozenPolicyInference(benchmark::State& state) {
   const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
-  DDPGConfig config;
-  config.actor_hidden = {h1, h2};
-  config.critic_hidden = {h1, h2};
-  config.batch_size = 1;
-  Pcg64 rng(1);
-  DDPG<float> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  DDPG<float> agent = inference_agent<float>(state);
   pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
   float s[3] = {0.3f, -0.9f, 1.5f};
   float a[1];
@@ -115,12 +116,7 @@ void BM_FrozenPolicyInference(benchmark::State& state) {
 // biases (the bytes act() reads, padding included), summed with eight independent vector
 // accumulators, as fast as a read can go. Compare its time with the inference time.
 void BM_WeightStream(benchmark::State& state) {
-  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
-  DDPGConfig config;
-  config.actor_hidden = {h1, h2};
-  config.batch_size = 1;
-  Pcg64 rng(1);
-  DDPG<float> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
+  DDPG<float> agent = inference_agent<float>(state);
   const pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
   const auto& last = policy.packed_layer(policy.num_layers() - 1);
   const float* begin = policy.packed_layer(0).w;
