@@ -1,9 +1,7 @@
 // add() (grow, project, discard, replace, drift check + refactorisation) and every
-// predict() allocate nothing: they run under Eigen's runtime malloc guard. NDEBUG is
-// lifted so the guard (an eigen_assert) is live in release builds too.
-#undef NDEBUG
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <Eigen/Core>
+// predict() allocate nothing: they run under Eigen's runtime malloc guard. The guard
+// is live in release builds too (no_malloc.hpp).
+#include "no_malloc.hpp"  // first: the guard, live in Release too
 
 #include <gtest/gtest.h>
 
@@ -18,10 +16,7 @@ using pggpm::gp::NonNovelPolicy;
 using pggpm::gp::SparseOnlineGPConfig;
 using pggpm::gp::UpdateMode;
 
-struct Guard {
-  Guard() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~Guard() { Eigen::internal::set_is_malloc_allowed(true); }
-};
+using Guard = pggpm::testing::NoMallocScope;
 
 template <class GP>
 void run(UpdateMode mode, BudgetPolicy policy, NonNovelPolicy non_novel) {

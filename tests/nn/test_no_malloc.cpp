@@ -1,9 +1,6 @@
 // Forward, backward and the optimiser step allocate nothing: run them under Eigen's
 // runtime malloc guard (any heap allocation by Eigen aborts).
-// Eigen checks the guard with eigen_assert, which NDEBUG (Release) compiles out: keep it on.
-#undef NDEBUG
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <Eigen/Core>
+#include "no_malloc.hpp"  // first: the guard, live in Release too
 
 #include <gtest/gtest.h>
 

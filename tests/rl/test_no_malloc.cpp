@@ -1,8 +1,5 @@
 // act(), update(), replay sampling and noise allocate nothing (Eigen's malloc guard).
-// Eigen checks the guard with eigen_assert, which NDEBUG (Release) compiles out: keep it on.
-#undef NDEBUG
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <Eigen/Core>
+#include "no_malloc.hpp"  // first: the guard, live in Release too
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,5 @@
 // Rollouts, the acceleration component's per-step calls and its fit allocate nothing.
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <Eigen/Core>
+#include "no_malloc.hpp"  // first: the guard, live in Release too
 
 #include <gtest/gtest.h>
 
