@@ -18,6 +18,8 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <type_traits>
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/nn/frozen_policy.hpp"
@@ -79,37 +81,76 @@ DDPG<Scalar> inference_agent(const benchmark::State& state) {
   return DDPG<Scalar>(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
 }
 
-template <class Scalar>
-void BM_ActorInference(benchmark::State& state) {
-  const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
-  DDPG<Scalar> agent = inference_agent<Scalar>(state);
-  Eigen::Vector3d s(0.3, -0.9, 1.5);
-  Eigen::Matrix<double, 1, 1> a;
-  for (auto _ : state) {
-    agent.act(s, a);
-    benchmark::DoNotOptimize(a);
-    s[2] += 1e-9;
+// Inference inputs: 64 Pendulum observations (θ, θ̇ uniform over the observation space),
+// cycled through, so the benchmark sees the spread of active ReLU units a policy meets.
+struct InferenceInputs {
+  static constexpr int kCount = 64;
+  float s[kCount][3];
+  InferenceInputs() {
+    Pcg64 rng(7);
+    for (auto& o : s) {
+      const double t = rng.uniform(-3.14159, 3.14159);
+      o[0] = static_cast<float>(std::cos(t));
+      o[1] = static_cast<float>(std::sin(t));
+      o[2] = static_cast<float>(rng.uniform(-8, 8));
+    }
   }
-  state.counters["GFLOPS"] =
-      benchmark::Counter(2 * macs({3, h1, h2, 1}) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-}
+  // Mean fraction of the hidden units after layer `l` (< last) that are active (> 0).
+  double active_fraction(const pggpm::nn::MLP<float>& actor, int l) const {
+    double active = 0, units = 0;
+    for (const auto& o : s) {
+      Eigen::VectorXf x = Eigen::Map<const Eigen::Vector3f>(o);
+      for (int k = 0; k <= l; ++k) x = (actor.weight(k) * x + actor.bias(k)).cwiseMax(0.0f);
+      active += (x.array() > 0).count();
+      units += static_cast<double>(x.size());
+    }
+    return active / units;
+  }
+};
 
-// The same actor frozen (nn::FrozenPolicy): one observation, float in, float out.
-void BM_FrozenPolicyInference(benchmark::State& state) {
+// Counters shared by the inference cases: GFLOPS as if every weight were used, GBps of
+// the dense weights, and how many of the units whose columns the kernel may skip are
+// active ("active", the layers after the first hidden one read only those columns).
+void inference_counters(benchmark::State& state, const pggpm::nn::MLP<float>& actor) {
   const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
-  DDPG<float> agent = inference_agent<float>(state);
-  pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
-  float s[3] = {0.3f, -0.9f, 1.5f};
-  float a[1];
-  for (auto _ : state) {
-    policy.act(s, a);
-    benchmark::DoNotOptimize(a);
-    s[2] += 1e-6f;
-  }
   const double weights = macs({3, h1, h2, 1}) + h1 + h2 + 1;
   state.counters["GFLOPS"] =
       benchmark::Counter(2 * macs({3, h1, h2, 1}) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["GBps"] = benchmark::Counter(4 * weights * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["active"] = InferenceInputs().active_fraction(actor, 0);
+}
+
+template <class Scalar>
+void BM_ActorInference(benchmark::State& state) {
+  DDPG<Scalar> agent = inference_agent<Scalar>(state);
+  const InferenceInputs in;
+  Eigen::Vector3d s;
+  Eigen::Matrix<double, 1, 1> a;
+  int k = 0;
+  for (auto _ : state) {
+    s << in.s[k][0], in.s[k][1], in.s[k][2];
+    agent.act(s, a);
+    benchmark::DoNotOptimize(a);
+    k = (k + 1) % InferenceInputs::kCount;
+  }
+  if constexpr (std::is_same_v<Scalar, float>) inference_counters(state, agent.actor());
+}
+
+// The same actor frozen (nn::FrozenPolicy): one observation, float in, float out.
+// range(2) = 1: skip inactive units (the default); 0: read every weight.
+void BM_FrozenPolicyInference(benchmark::State& state) {
+  DDPG<float> agent = inference_agent<float>(state);
+  pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  policy.set_skip_inactive(state.range(2) != 0);
+  const InferenceInputs in;
+  float a[1];
+  int k = 0;
+  for (auto _ : state) {
+    policy.act(in.s[k], a);
+    benchmark::DoNotOptimize(a);
+    k = (k + 1) % InferenceInputs::kCount;
+  }
+  inference_counters(state, agent.actor());
 }
 
 // The memory roofline of inference: one pass over the frozen policy's packed weights and
@@ -164,5 +205,11 @@ BENCHMARK_TEMPLATE(BM_DDPGUpdate, float)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DDPGUpdate, double)->Args({400, 300, 64})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ActorInference, float)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FrozenPolicyInference)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrozenPolicyInference)
+    ->ArgNames({"h1", "h2", "skip"})
+    ->Args({400, 300, 1})
+    ->Args({400, 300, 0})
+    ->Args({256, 256, 1})
+    ->Args({256, 256, 0})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_WeightStream)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);

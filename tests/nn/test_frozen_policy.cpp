@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <vector>
 
@@ -150,6 +152,44 @@ TEST(FrozenPolicy, EqualsDDPGAct) {
     agent.act(s, b);
     EXPECT_NEAR(a[0], b[0], 1e-5 * std::max(1.0f, std::abs(b[0])));
   }
+}
+
+// Skipping the columns of inactive ReLU units changes nothing: with hidden sizes that are
+// whole 128-row panels every panel has one accumulator chain, so skip and dense, and the
+// agent's own act() (column-major, the same chains), agree bit for bit.
+TEST(FrozenPolicy, SkippingInactiveUnitsIsExact) {
+  auto agent = make_agent({128, 256}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 4);
+  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  EXPECT_TRUE(policy.skip_inactive());
+  Pcg64 rng(9);
+  int inactive = 0;
+  for (int k = 0; k < 50; ++k) {
+    const Vf s = random_observation(rng, 3);
+    const Vf h = (agent.actor().weight(0) * s + agent.actor().bias(0)).cwiseMax(0.0f);
+    inactive += static_cast<int>((h.array() == 0).count());
+    float skip[1], dense[1];
+    policy.set_skip_inactive(true);
+    policy.act(s.data(), skip);
+    policy.set_skip_inactive(false);
+    policy.act(s.data(), dense);
+    Vf by_agent(1);
+    agent.act(s, by_agent);
+    EXPECT_EQ(skip[0], dense[0]) << "sample " << k;
+    EXPECT_EQ(skip[0], by_agent[0]) << "sample " << k;
+  }
+  EXPECT_GT(inactive, 50 * 128 / 4) << "too few inactive units: the test would not exercise the skip";
+  EXPECT_FALSE(policy.skip_inactive());
+  FrozenPolicy tanh_net(MLP<float>({{3, 20, 1}, Activation::kTanh, Activation::kIdentity}, 1));
+  EXPECT_FALSE(tanh_net.skip_inactive()) << "only a ReLU's zeros are worth skipping";
+}
+
+TEST(FrozenPolicy, NaNPropagatesThroughTheSkip) {
+  auto agent = make_agent({40, 30}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 1);
+  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  const float s[3] = {0.5f, std::numeric_limits<float>::quiet_NaN(), 0.0f};
+  float a[1] = {0};
+  policy.act(s, a);
+  EXPECT_TRUE(std::isnan(a[0]));
 }
 
 TEST(FrozenPolicy, PlainNetworkHasNoOutputMap) {

@@ -17,9 +17,12 @@
 // Layout, chosen at freeze time: every layer with ≥ 16 outputs is stored as panels of
 // 128 rows, each panel's columns contiguous and the rows padded with zeros to a multiple
 // of 16; a layer with fewer outputs is stored row-major. All layers, biases, the affine
-// map and two activation buffers live in one 64-byte-aligned float block, so one act()
-// streams the weights once, front to back. Weights below the smallest normal float are
-// stored as zero (as DDPG::act, which runs with denormals flushed, reads them).
+// map, two activation buffers and the gathered-input lists live in one 64-byte-aligned
+// float block, so one act() streams the weights once, front to back, skipping the
+// columns of hidden ReLU units that are inactive (zero) for this observation — about
+// half of the weights of a 400-300 actor (set_skip_inactive). Weights below the
+// smallest normal float are stored as zero (as DDPG::act, which runs with denormals
+// flushed, reads them).
 //
 // The record ("POLI", version 1, io/binary.hpp's framing) stores the layer sizes, the
 // activations, c, h and each layer's W (column-major, unpadded) and b — the logical
@@ -39,7 +42,9 @@
 //     aligned float array of storage_floats({sizes...}) floats (constexpr, so it can be
 //     a static array) or of required_storage(record) floats.
 //   * act() allocates nothing, throws nothing, branches on nothing data-dependent and
-//     writes only the policy's activation buffers: one policy per thread.
+//     writes only the policy's buffers: one policy per thread. Its loop counts follow
+//     the number of active ReLU units; for a time independent of the data (hard
+//     real-time budgets) call set_skip_inactive(false), which costs the dense time.
 
 #include <Eigen/Core>
 #include <cfloat>
@@ -114,12 +119,16 @@ class FrozenPolicy {
     for (int i = 0; i < count; ++i)
       if (sizes[i] < 1 || sizes[i] > kMaxWidth) return 0;
     std::size_t total = 0;
-    int widest = 0;
+    int widest = 0, widest_input = 0;
     for (int l = 0; l + 1 < count; ++l) {
       total += segment(weight_floats(sizes[l], sizes[l + 1])) + segment(output_floats(sizes[l + 1]));
       if (output_floats(sizes[l + 1]) > widest) widest = output_floats(sizes[l + 1]);
+      if (sizes[l] > widest_input) widest_input = sizes[l];
     }
-    return total + 2 * segment(static_cast<std::size_t>(sizes[count - 1])) + 2 * segment(widest);
+    // Center, scale, two activation buffers, and the gathered inputs (columns, values).
+    static_assert(sizeof(int) == sizeof(float), "the gather columns share the float block");
+    return total + 2 * segment(static_cast<std::size_t>(sizes[count - 1])) + 2 * segment(widest) +
+           2 * segment(widest_input);
   }
 
   /// Freezes a trained actor with the DDPG output map for these action bounds (training
@@ -188,7 +197,7 @@ class FrozenPolicy {
     const float* x = observation;
     for (int l = 0; l < num_layers_; ++l) {
       float* y = (l % 2 == 0) ? scratch_a_ : scratch_b_;
-      detail::matvec_layer(layers_[l], x, y);
+      detail::matvec_layer(layers_[l], x, y, gather_);
       x = y;
     }
     const int n = action_dim();
@@ -199,6 +208,20 @@ class FrozenPolicy {
     if (observation.size() != observation_dim() || action.size() != action_dim()) return false;
     act(observation.data(), action.data());
     return true;
+  }
+
+  /// Skip the columns of inputs that are exactly zero (the default): layers after a ReLU
+  /// then read only their active inputs' weights, about half of them. Exact (see
+  /// nn/detail/matvec.hpp), but act()'s time then depends on how many units are active
+  /// (never more than the dense time plus one pass over the inputs). false: every
+  /// weight, every call, for a time that does not depend on the data.
+  void set_skip_inactive(bool skip) noexcept {
+    for (int l = 1; l < num_layers_; ++l)
+      layers_[l].inputs = skip && hidden_ == Activation::kReLU ? detail::MatVecInputs::kNonZero
+                                                               : detail::MatVecInputs::kAll;
+  }
+  bool skip_inactive() const noexcept {
+    return num_layers_ > 1 && layers_[1].inputs == detail::MatVecInputs::kNonZero;
   }
 
   int observation_dim() const { return sizes_[0]; }
@@ -412,7 +435,7 @@ class FrozenPolicy {
     num_layers_ = count - 1;
     for (int i = 0; i < count; ++i) sizes_[i] = sizes[i];
     float* cursor = data_;
-    int widest = 0;
+    int widest = 0, widest_input = 0;
     for (int l = 0; l < num_layers_; ++l) {
       const int in = sizes[l], out = sizes[l + 1];
       detail::MatVecLayer& L = layers_[l];
@@ -424,6 +447,7 @@ class FrozenPolicy {
       L.b = cursor;
       cursor += segment(output_floats(out));
       if (output_floats(out) > widest) widest = output_floats(out);
+      if (in > widest_input) widest_input = in;
     }
     center_ = cursor;
     cursor += segment(static_cast<std::size_t>(action_dim()));
@@ -432,6 +456,11 @@ class FrozenPolicy {
     scratch_a_ = cursor;
     cursor += segment(widest);
     scratch_b_ = cursor;
+    cursor += segment(widest);
+    for (int i = 0; i < widest_input; ++i) new (cursor + i) int(0);  // ints live in this part of the block
+    gather_.column = std::launder(reinterpret_cast<int*>(cursor));
+    cursor += segment(widest_input);
+    gather_.value = cursor;
     return PolicyStatus::kOk;
   }
 
@@ -463,6 +492,7 @@ class FrozenPolicy {
       }
       for (int i = 0; i < out; ++i) b[i] = flush_denormal(read_float(p.b[l] + i * sizeof(float)));
     }
+    set_skip_inactive(true);
     for (int i = 0; i < action_dim(); ++i) {
       center_[i] = read_float(p.center + i * sizeof(float));
       scale_[i] = read_float(p.scale + i * sizeof(float));
@@ -481,6 +511,7 @@ class FrozenPolicy {
     scale_ = o.scale_;
     scratch_a_ = o.scratch_a_;
     scratch_b_ = o.scratch_b_;
+    gather_ = o.gather_;
     o.data_ = nullptr;
     o.owned_ = false;
     o.num_layers_ = 0;
@@ -501,6 +532,7 @@ class FrozenPolicy {
   float* scale_ = nullptr;
   float* scratch_a_ = nullptr;
   float* scratch_b_ = nullptr;
+  detail::MatVecGather gather_;
 };
 
 }  // namespace pggpm::nn

@@ -122,10 +122,15 @@ class DDPG {
     dloss_dq_ = Row::Zero(n);
     dloss_daction_ = Matrix::Zero(action_dim_, n);
     observation_ = Matrix::Zero(observation_dim, 1);
-    Index widest = 0;
-    for (int l = 0; l < actor_.num_layers(); ++l) widest = std::max(widest, actor_.layer(l).output_dim());
+    Index widest = 0, widest_input = 0;
+    for (int l = 0; l < actor_.num_layers(); ++l) {
+      widest = std::max(widest, actor_.layer(l).output_dim());
+      widest_input = std::max(widest_input, actor_.layer(l).input_dim());
+    }
     act_scratch_a_ = Vector::Zero(widest);
     act_scratch_b_ = Vector::Zero(widest);
+    act_gather_value_ = Vector::Zero(widest_input);
+    act_gather_column_ = Eigen::VectorXi::Zero(widest_input);
   }
 
   const DDPGConfig& config() const { return config_; }
@@ -158,7 +163,9 @@ class DDPG {
     using OutScalar = typename DerivedAct::Scalar;
     if constexpr (std::is_same_v<Scalar, float>) {
       // One observation: the single-vector kernel FrozenPolicy uses, reading the actor's
-      // own column-major weights in place (the batched GEMM path costs ~2x here).
+      // own column-major weights in place (the batched GEMM path costs ~2x here) and
+      // skipping the columns of inactive ReLU units (exact; see nn/detail/matvec.hpp).
+      const nn::detail::MatVecGather gather{act_gather_column_.data(), act_gather_value_.data()};
       const float* x = observation_.data();
       for (int l = 0; l < actor_.num_layers(); ++l) {
         nn::detail::MatVecLayer layer;
@@ -169,8 +176,10 @@ class DDPG {
         layer.ld = layer.out;
         layer.layout = nn::detail::MatVecLayout::kColumnMajor;
         layer.activation = static_cast<nn::detail::MatVecActivation>(actor_.layer(l).activation());
+        if (l > 0 && actor_.layer(l - 1).activation() == nn::Activation::kReLU)
+          layer.inputs = nn::detail::MatVecInputs::kNonZero;
         float* y = (l % 2 == 0 ? act_scratch_a_ : act_scratch_b_).data();
-        nn::detail::matvec_layer(layer, x, y);
+        nn::detail::matvec_layer(layer, x, y, gather);
         x = y;
       }
       for (Index i = 0; i < action_dim_; ++i)
@@ -369,6 +378,8 @@ class DDPG {
   nn::Adam<Scalar> actor_optimizer_, critic_optimizer_;
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
   Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
+  Vector act_gather_value_;                // and its gathered inputs
+  Eigen::VectorXi act_gather_column_;
   Row targets_, dloss_dq_;
   std::uint64_t updates_ = 0;
 };

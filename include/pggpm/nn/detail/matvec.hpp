@@ -13,7 +13,16 @@
 //     while they are still in L1: no temporaries, no second pass over memory;
 //   * a narrow panel (fewer than eight vectors) splits its columns over several sets
 //     of accumulators so the FMA latency chain does not bind;
-//   * a layer with one output (the usual action layer) is one dot product.
+//   * a layer with one output (the usual action layer) is one dot product;
+//   * inputs that are exactly zero are skipped (MatVecInputs::kNonZero). After a ReLU
+//     about half of them are, so the 400-300 actor's 300×400 layer reads about half
+//     its weights. The skip is exact: fma(0, w, acc) = acc (up to the sign of a zero
+//     sum, which the next ReLU or the output map cannot tell apart), so the result
+//     equals the dense product's whenever a panel has one accumulator set. The inputs
+//     are first gathered into a list of (column, value) pairs (a branch-free pass over
+//     x), so the panels loop over that list without a data-dependent branch; the time
+//     then depends on the number of active inputs, at most the dense time plus that
+//     pass. kAll keeps every input, for a time that does not depend on the data.
 // Two weight layouts are understood (see MatVecLayout): the packed layout FrozenPolicy
 // chooses at freeze time (panel after panel, each column of a panel contiguous, rows
 // padded to 16, so the whole network is one sequential stream of aligned loads) and an
@@ -89,6 +98,12 @@ enum class MatVecLayout : unsigned char {
   kColumnMajor,
 };
 
+/// Which inputs a panel layer reads (kRowMajor layers always read all of them).
+enum class MatVecInputs : unsigned char {
+  kAll = 0,      ///< every input: time independent of the data
+  kNonZero = 1,  ///< only the non-zero ones (exact; fastest after a ReLU)
+};
+
 /// One layer as the kernel sees it.
 struct MatVecLayer {
   const float* w = nullptr;
@@ -97,6 +112,13 @@ struct MatVecLayer {
   std::ptrdiff_t ld = 0;  ///< column stride, kColumnMajor only
   MatVecLayout layout = MatVecLayout::kPackedPanels;
   MatVecActivation activation = MatVecActivation::kIdentity;
+  MatVecInputs inputs = MatVecInputs::kAll;
+};
+
+/// Caller-owned room for the gathered inputs of a layer: `in` entries each.
+struct MatVecGather {
+  int* column = nullptr;
+  float* value = nullptr;
 };
 
 constexpr int padded_rows(int out) { return (out + kMatVecLanes - 1) / kMatVecLanes * kMatVecLanes; }
@@ -112,28 +134,42 @@ inline void matvec_store(float* p, const V& v) {
   std::memcpy(p, &v, sizeof(V));
 }
 
-/// y[0, P L) = b + Σ_j W(:, j) x_j for one panel of P vectors of L = sizeof(V)/4 rows,
-/// column j at w + j cs. The columns are spread over U accumulator sets (U P ≥ 8
-/// independent chains), added together at the end.
+/// The inputs x[0, in) a layer reads, as n (column, value) pairs in column order: all of
+/// them, or the non-zero ones. Branch-free. Returns n.
+inline int matvec_gather(const float* x, int in, MatVecInputs inputs, const MatVecGather& g) {
+  const bool all = inputs == MatVecInputs::kAll;
+  int n = 0;
+  for (int j = 0; j < in; ++j) {
+    g.column[n] = j;
+    g.value[n] = x[j];
+    n += static_cast<int>(all | (x[j] != 0.0f));  // NaN != 0: kept, and propagates
+  }
+  return n;
+}
+
+/// y[0, P L) = b + Σ_t W(:, column[t]) value[t] for one panel of P vectors of
+/// L = sizeof(V)/4 rows, column j at w + j cs. The n gathered columns are spread over U
+/// accumulator sets (U P ≥ 8 independent chains), added together at the end.
 template <class V, int P>
-inline void matvec_panel(const float* w, std::ptrdiff_t cs, const float* x, int in, const float* b, float* y) {
+inline void matvec_panel(const float* w, std::ptrdiff_t cs, const int* column, const float* value, int n,
+                         const float* b, float* y) {
   constexpr int L = static_cast<int>(sizeof(V) / sizeof(float));
   constexpr int U = (kMatVecPanelVectors + P - 1) / P;
   V acc[U][P];
   for (int k = 0; k < P; ++k) acc[0][k] = matvec_load<V>(b + k * L);
   for (int u = 1; u < U; ++u)
     for (int k = 0; k < P; ++k) acc[u][k] = V{};
-  int j = 0;
-  for (; j + U <= in; j += U) {
+  int t = 0;
+  for (; t + U <= n; t += U) {
     for (int u = 0; u < U; ++u) {
-      const float xj = x[j + u];
-      const float* col = w + (j + u) * cs;
+      const float xj = value[t + u];
+      const float* col = w + column[t + u] * cs;
       for (int k = 0; k < P; ++k) acc[u][k] += matvec_load<V>(col + k * L) * xj;
     }
   }
-  for (; j < in; ++j) {
-    const float xj = x[j];
-    const float* col = w + j * cs;
+  for (; t < n; ++t) {
+    const float xj = value[t];
+    const float* col = w + column[t] * cs;
     for (int k = 0; k < P; ++k) acc[0][k] += matvec_load<V>(col + k * L) * xj;
   }
   for (int u = 1; u < U; ++u)
@@ -150,17 +186,18 @@ inline constexpr int kMatVecMaxVectors = 12;
 #endif
 
 template <std::size_t... I>
-inline void matvec_panel_of(int vectors, const float* w, std::ptrdiff_t cs, const float* x, int in, const float* b,
-                            float* y, std::index_sequence<I...>) {
-  using Panel = void (*)(const float*, std::ptrdiff_t, const float*, int, const float*, float*);
+inline void matvec_panel_of(int vectors, const float* w, std::ptrdiff_t cs, const int* column, const float* value,
+                            int n, const float* b, float* y, std::index_sequence<I...>) {
+  using Panel = void (*)(const float*, std::ptrdiff_t, const int*, const float*, int, const float*, float*);
   static constexpr Panel panels[] = {&matvec_panel<MatVecNative, static_cast<int>(I) + 1>...};
-  panels[vectors - 1](w, cs, x, in, b, y);
+  panels[vectors - 1](w, cs, column, value, n, b, y);
 }
 
 /// `rows` rows (a multiple of kMatVecNativeLanes) whose column j starts at w + j cs, in
-/// near-equal passes of at most `max_vectors` native vectors; every weight is read once.
-inline void matvec_rows(int rows, int max_vectors, const float* w, std::ptrdiff_t cs, const float* x, int in,
-                        const float* b, float* y) {
+/// near-equal passes of at most `max_vectors` native vectors; every gathered column's
+/// weights are read once.
+inline void matvec_rows(int rows, int max_vectors, const float* w, std::ptrdiff_t cs, const int* column,
+                        const float* value, int n, const float* b, float* y) {
   constexpr int L = kMatVecNativeLanes;
   if (max_vectors > kMatVecMaxVectors) max_vectors = kMatVecMaxVectors;
   // Equal passes (400 rows of AVX-512: one pass of 25, not 24 + 1).
@@ -168,7 +205,7 @@ inline void matvec_rows(int rows, int max_vectors, const float* w, std::ptrdiff_
   const int passes = (total + max_vectors - 1) / max_vectors;
   for (int v0 = 0, p = 0; p < passes; ++p) {
     const int vectors = (total - v0) / (passes - p);
-    matvec_panel_of(vectors, w + v0 * L, cs, x, in, b + v0 * L, y + v0 * L,
+    matvec_panel_of(vectors, w + v0 * L, cs, column, value, n, b + v0 * L, y + v0 * L,
                     std::make_index_sequence<static_cast<std::size_t>(kMatVecMaxVectors)>{});
     v0 += vectors;
   }
@@ -198,8 +235,8 @@ inline float matvec_dot(const float* w, const float* x, int n, float b) {
 inline void matvec_activate(MatVecActivation a, float* y, int n) {
   switch (a) {
     case MatVecActivation::kIdentity: break;
-    case MatVecActivation::kReLU:
-      for (int i = 0; i < n; ++i) y[i] = y[i] > 0.0f ? y[i] : 0.0f;
+    case MatVecActivation::kReLU:  // written so that NaN stays NaN (a NaN input gives a NaN action)
+      for (int i = 0; i < n; ++i) y[i] = y[i] < 0.0f ? 0.0f : y[i];
       break;
     case MatVecActivation::kTanh:
       for (int i = 0; i < n; ++i) y[i] = std::tanh(y[i]);
@@ -208,15 +245,17 @@ inline void matvec_activate(MatVecActivation a, float* y, int n) {
 }
 
 /// y = f(W x + b) for one layer. x holds `in` values; y receives padded_rows(out)
-/// values for kPackedPanels, `out` otherwise. x and y must not overlap.
-inline void matvec_layer(const MatVecLayer& l, const float* x, float* y) {
+/// values for kPackedPanels, `out` otherwise; g has room for `in` entries (unused by
+/// kRowMajor and one-output layers). x and y must not overlap.
+inline void matvec_layer(const MatVecLayer& l, const float* x, float* y, const MatVecGather& g) {
   switch (l.layout) {
     case MatVecLayout::kPackedPanels: {
+      const int n = matvec_gather(x, l.in, l.inputs, g);
       const int rows = padded_rows(l.out);
       for (int r0 = 0; r0 < rows; r0 += kPanelRows) {
         const int panel_rows = rows - r0 < kPanelRows ? rows - r0 : kPanelRows;
-        matvec_rows(panel_rows, kMatVecPanelVectors, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows, x,
-                    l.in, l.b + r0, y + r0);
+        matvec_rows(panel_rows, kMatVecPanelVectors, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows,
+                    g.column, g.value, n, l.b + r0, y + r0);
       }
       matvec_activate(l.activation, y, rows);
       return;
@@ -232,16 +271,19 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y) {
       // Passes of eight vectors, not one pass over all rows: measured on the 400-300
       // actor (AVX-512), 5.7 µs against 6.4 µs. The 300-row layer's columns start off
       // 64-byte boundaries, so most loads split across cache lines either way.
+      const int n = matvec_gather(x, l.in, l.inputs, g);
+      const int* c = g.column;
+      const float* v = g.value;
       const int wide = l.out / kMatVecNativeLanes * kMatVecNativeLanes;
-      matvec_rows(wide, kMatVecPanelVectors, l.w, l.ld, x, l.in, l.b, y);
+      matvec_rows(wide, kMatVecPanelVectors, l.w, l.ld, c, v, n, l.b, y);
       int r0 = wide;
       switch ((l.out - r0) / 4) {  // 0..3 vectors of four rows (fewer than a native vector)
-        case 1: matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 4; break;
-        case 2: matvec_panel<MatVecF4, 2>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 8; break;
-        case 3: matvec_panel<MatVecF4, 3>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0); r0 += 12; break;
+        case 1: matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 4; break;
+        case 2: matvec_panel<MatVecF4, 2>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 8; break;
+        case 3: matvec_panel<MatVecF4, 3>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 12; break;
         default: break;
       }
-      for (; r0 < l.out; ++r0) matvec_panel<float, 1>(l.w + r0, l.ld, x, l.in, l.b + r0, y + r0);
+      for (; r0 < l.out; ++r0) matvec_panel<float, 1>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0);
       break;
     }
   }
