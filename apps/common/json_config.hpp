@@ -89,12 +89,22 @@ class ConfigBinder {
       return Json(nullptr);
     };
     f.add_cli = [&value, name, names, help](CLI::App& app) {
-      std::map<std::string, E> m(names.begin(), names.end());
       std::string current;
       for (const auto& [s, e] : names)
         if (e == value) current = s;
-      app.add_option("--" + name, value, help + " (" + joined(names) + ")")
-          ->transform(CLI::CheckedTransformer(m))
+      app.add_option_function<std::string>(
+             "--" + name,
+             [&value, name, names](const std::string& given) {
+               for (const auto& [s, e] : names)
+                 if (s == given) {
+                   value = e;
+                   return;
+                 }
+               throw CLI::ValidationError("--" + name,
+                                          "unknown value '" + given + "' (expected " + joined(names) + ")");
+             },
+             help + " (" + joined(names) + ")")
+          ->type_name("NAME")
           ->default_str(current);
     };
     add(std::move(f));

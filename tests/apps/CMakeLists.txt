@@ -20,6 +20,10 @@ if(PGGPM_BUILD_APPS)
   add_test(NAME apps.train_pendulum.bad_value
            COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_value
                    "-DARGS=--imaginary_fraction;1.5" -DEXPECT=imaginary_fraction -P ${_tp_check})
+  add_test(NAME apps.train_pendulum.bad_enum
+           COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_enum
+                   "-DARGS=--noise;pink" "-DEXPECT=--noise: unknown value 'pink' (expected gaussian|ou|none)"
+                   -P ${_tp_check})
   file(WRITE ${_tp_out}/bad_key.json "{\"horizon\": 2, \"no_such_key\": 1}\n")
   add_test(NAME apps.train_pendulum.bad_json_key
            COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_key
@@ -28,7 +32,7 @@ if(PGGPM_BUILD_APPS)
   add_test(NAME apps.train_pendulum.bad_json_type
            COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_type
                    "-DARGS=--config;${_tp_out}/bad_type.json" -DEXPECT=horizon -P ${_tp_check})
-  set_tests_properties(apps.train_pendulum.tiny_run apps.train_pendulum.bad_flag apps.train_pendulum.bad_value
+  set_tests_properties(apps.train_pendulum.tiny_run apps.train_pendulum.bad_flag apps.train_pendulum.bad_value apps.train_pendulum.bad_enum
                        apps.train_pendulum.bad_json_key apps.train_pendulum.bad_json_type PROPERTIES TIMEOUT 300)
 endif()
 
