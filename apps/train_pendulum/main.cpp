@@ -140,12 +140,14 @@ void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("gamma", a.gamma, "discount");
   b.bind("tau", a.tau, "soft target update rate");
   b.bind("critic_weight_decay", a.critic_weight_decay, "critic L2 weight decay");
+  b.bind("actor_weight_decay", a.actor_weight_decay, "actor L2 weight decay");
   b.bind("max_grad_norm", a.max_grad_norm, "gradient-norm clip (0 = off)");
   b.bind("batch_size", a.batch_size, "minibatch size");
   b.bind("final_layer_init", a.final_layer_init, "last-layer uniform init bound (<= 0: fan-in)");
   // Training loop (rl/training_loop.hpp).
   rl::TrainingConfig& t = s.loop.training;
   b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");
+  b.bind("model_warmup_steps", t.model_warmup_steps, "uniform-random steps before learning when the model is on (PGGPM)");
   b.bind("updates_per_step", t.updates_per_step, "agent updates per real step (DDPG; PGGPM before a model exists)");
   b.bind("model_updates_per_step", t.model_updates_per_step, "agent updates per real step once a model exists (PGGPM)");
   b.bind_enum("noise", t.noise,

@@ -48,6 +48,7 @@ struct DDPGConfig {
   double gamma = 0.98;                          ///< rl-zoo Pendulum (DDPG paper: 0.99).
   double tau = 0.005;                           ///< TD3 / SB3 (DDPG paper: 0.001).
   double critic_weight_decay = 0.0;             ///< SB3/cleanrl (DDPG paper: 1e-2).
+  double actor_weight_decay = 0.0;              ///< L2 on the actor (Adam, coupled); off in SB3/cleanrl.
   double max_grad_norm = 0.0;                   ///< off, as in SB3's DDPG and cleanrl.
   int batch_size = 64;                          ///< DDPG paper (SB3 default 256); also the
                                                 ///< largest batch update() accepts.
@@ -64,6 +65,8 @@ struct DDPGConfig {
     PGGPM_ENSURE(tau > 0 && tau <= 1, "DDPGConfig.tau must be in (0, 1] (got %g)", tau);
     PGGPM_ENSURE(critic_weight_decay >= 0 && std::isfinite(critic_weight_decay),
                  "DDPGConfig.critic_weight_decay must be >= 0 (got %g)", critic_weight_decay);
+    PGGPM_ENSURE(actor_weight_decay >= 0 && std::isfinite(actor_weight_decay),
+                 "DDPGConfig.actor_weight_decay must be >= 0 (got %g)", actor_weight_decay);
     PGGPM_ENSURE(max_grad_norm >= 0 && std::isfinite(max_grad_norm),
                  "DDPGConfig.max_grad_norm must be >= 0 (got %g)", max_grad_norm);
     PGGPM_ENSURE(batch_size >= 1, "DDPGConfig.batch_size must be at least 1 (got %d)", batch_size);
@@ -95,7 +98,7 @@ class DDPG {
         critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
         target_actor_(actor_shape(observation_dim, action_low.size(), config), config.batch_size),
         target_critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
-        actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8, 0.0,
+        actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8, config.actor_weight_decay,
                                                                   config.max_grad_norm}),
         critic_optimizer_(critic_.parameter_count(),
                           nn::AdamConfig{config.critic_learning_rate, 0.9, 0.999, 1e-8, config.critic_weight_decay,
