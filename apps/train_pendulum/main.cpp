@@ -147,7 +147,6 @@ void bind_all(ConfigBinder& b, Settings& s) {
   // Training loop (rl/training_loop.hpp).
   rl::TrainingConfig& t = s.loop.training;
   b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");
-  b.bind("model_warmup_steps", t.model_warmup_steps, "uniform-random steps before learning when the model is on (PGGPM)");
   b.bind("updates_per_step", t.updates_per_step, "agent updates per real step (DDPG; PGGPM before a model exists)");
   b.bind("model_updates_per_step", t.model_updates_per_step, "agent updates per real step once a model exists (PGGPM)");
   b.bind_enum("noise", t.noise,

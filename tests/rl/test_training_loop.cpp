@@ -19,7 +19,6 @@ DDPGConfig tiny_agent() {
 TrainingConfig quick(int warmup = 50) {
   TrainingConfig t;
   t.warmup_steps = warmup;
-  t.model_warmup_steps = warmup;
   t.eval_episodes = 2;
   t.replay_capacity = 5000;
   return t;
@@ -134,18 +133,6 @@ TEST(TrainingLoop, DDPGIsTheLoopWithTheModelOff) {
   }
   EXPECT_EQ(a.save(), b.save());
   EXPECT_EQ(a.run_episode().updates, 550u);  // 150 + 200 + 200: updates_per_step = 1 throughout
-}
-
-TEST(TrainingLoop, EachAlgorithmWarmsUpForItsOwnSteps) {
-  LoopConfig c = pggpm_config();
-  c.training.warmup_steps = 250;       // DDPG
-  c.training.model_warmup_steps = 50;  // PGGPM
-  Loop pggpm(envs::Pendulum(), envs::Pendulum(), c, 3);
-  EXPECT_EQ(pggpm.run_episode().updates, 150u);  // steps 51..200
-  c.algorithm = Algorithm::kDDPG;
-  Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 3);
-  EXPECT_EQ(ddpg.run_episode().updates, 0u);     // 200 < 250: still random
-  EXPECT_EQ(ddpg.run_episode().updates, 150u);   // steps 251..400
 }
 
 TEST(TrainingLoop, PGGPMFitsRollsOutAndMixes) {

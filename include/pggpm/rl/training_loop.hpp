@@ -11,15 +11,14 @@
 //    6      noise.reset()
 //    7      s ← env.reset(seed_e)                          seeds from the reset stream
 //    8      repeat until terminated or truncated:
-//    9        a ← uniform(low, high)                       the first W steps (W = warmup_steps,
-//                                                            model_warmup_steps for PGGPM)
+//    9        a ← uniform(low, high)                       the first warmup_steps steps
 //               | clip(π(s) + N_t, low, high)              afterwards
 //   10        (s', r, terminated, truncated) ← env.step(a)
 //   11        R ← R ∪ {(s, a, r, s', terminated)}          truncation is not stored: it does
 //             B ← B ∪ {(s, a, r, s')}                      not gate the bootstrap
 //   12–16     every rollout_interval steps, once M ≠ ∅: k-step rollouts of M from
 //             rollout_batch states of R, acting with π + noise, into R_gp
-//   17–22     if steps ≥ W: U times                        U = model_updates_per_step
+//   17–22     if steps ≥ warmup_steps: U times             U = model_updates_per_step
 //               minibatch ← R and R_gp (fraction f)          once M ≠ ∅, else
 //               agent.update(minibatch)                      updates_per_step
 //             s ← s'
@@ -89,9 +88,6 @@ struct TrainingConfig {
   /// much of the speed-up over 1 update per step is the update budget, not the model
   /// (issue 5 report). Set it equal to updates_per_step for equal update budgets.
   int model_updates_per_step = 10;
-  /// Uniform-random steps before learning starts when the model is on (PGGPM; DDPG uses
-  /// warmup_steps). 200 = one Pendulum episode = the model's first |B|.
-  int model_warmup_steps = 200;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
@@ -104,8 +100,6 @@ struct TrainingConfig {
 
   void validate() const {
     PGGPM_ENSURE(warmup_steps >= 0, "TrainingConfig.warmup_steps must be >= 0 (got %d)", warmup_steps);
-    PGGPM_ENSURE(model_warmup_steps >= 0, "TrainingConfig.model_warmup_steps must be >= 0 (got %d)",
-                 model_warmup_steps);
     PGGPM_ENSURE(updates_per_step >= 0, "TrainingConfig.updates_per_step must be >= 0 (got %d)", updates_per_step);
     PGGPM_ENSURE(model_updates_per_step >= 0, "TrainingConfig.model_updates_per_step must be >= 0 (got %d)",
                  model_updates_per_step);
@@ -245,7 +239,7 @@ class TrainingLoop {
         acceleration_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
         acceleration_->maybe_rollout(actor_, replay_);                                // lines 12–16
       }
-      if (env_steps_ > warmup_steps()) {
+      if (env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps)) {
         const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
         for (int u = 0; u < updates; ++u) {
           sample_minibatch(batch_);                            // line 17
@@ -387,13 +381,10 @@ class TrainingLoop {
   }
 
   bool has_model() const { return acceleration_ && acceleration_->has_model(); }
-  std::uint64_t warmup_steps() const {
-    return static_cast<std::uint64_t>(acceleration_ ? config_.model_warmup_steps : config_.warmup_steps);
-  }
 
   /// Warm-up: uniform in [low, high]. Afterwards: clip(π(s) + N_t, low, high).
   void select_action(const Observation& s, Action& a) {
-    if (env_steps_ < warmup_steps()) {
+    if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) {
       for (int i = 0; i < A; ++i) a[i] = explore_rng_.uniform(low_[i], high_[i]);
       return;
     }
