@@ -50,8 +50,11 @@ struct DDPGConfig {
   double critic_weight_decay = 0.0;             ///< SB3/cleanrl (DDPG paper: 1e-2).
   double actor_weight_decay = 0.0;              ///< L2 on the actor (Adam, coupled); off in SB3/cleanrl.
   double max_grad_norm = 0.0;                   ///< off, as in SB3's DDPG and cleanrl.
-  int batch_size = 64;                          ///< DDPG paper (SB3 default 256); also the
-                                                ///< largest batch update() accepts.
+  /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
+  /// With 400-300 networks and the TrainingConfig defaults, 256 measured 10 of 10 seeds
+  /// at an evaluation mean ≥ −200 within 30 episodes (median 21), 64 measured 7 of 10
+  /// (issue 4's closing note).
+  int batch_size = 256;
   double final_layer_init = 3e-3;               ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
 
   void validate() const {
