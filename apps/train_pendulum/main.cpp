@@ -42,6 +42,7 @@
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/io/file.hpp"
+#include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
 #include "pggpm/version.hpp"
 
@@ -60,24 +61,20 @@ namespace gp = pggpm::gp;
 /// What one invocation runs. Defaults = the no-flag command: the paper's comparison.
 struct Settings {
   std::string algo = "both";
-  /// 10 seeds, 30 episodes: the issue's measurement. 128-128 networks below keep it at
-  /// 325 s of CPU time in all (about 3 minutes on 2 free cores; 763 s wall measured on 2
-  /// cores shared with other builds, load ≈ 7; issue 5 report).
+  /// 10 seeds, 30 episodes: the issue's measurement, a few minutes on 2 cores with the
+  /// 128-128 networks of the preset.
   std::string seeds = "0-9";
   int episodes = 30;
   double threshold = -200;  ///< "good control" (paper Fig. 3; facts.md §3)
-  rl::LoopConfig loop;
+  rl::LoopConfig loop;  ///< set in the constructor
   // Eigen vectors of the configuration, bound as lists and copied in by resolve().
   std::vector<double> transition_length_scales, reward_length_scales;
   std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
 
   Settings() {
-    // 128-128 instead of the library's 400-300 (DDPG paper): about 10× faster per update.
-    // Measured with this default command (issue 5 report): PGGPM median 7.5 [6, 14]
-    // episodes to −200, final −151.5 ± 22; DDPG (1 update per step) 25.5 [18.2, never],
-    // 7 of 10 seeds (with 400-300, issue 4: ≈ 22, 8 of 10).
-    loop.agent.actor_hidden = {128, 128};
-    loop.agent.critic_hidden = {128, 128};
+    // The measured comparison settings (rl/presets.hpp): 128-128 networks, batch 64,
+    // tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from s'.
+    loop = rl::pendulum_comparison_config();
     const auto to_std = [](const Eigen::VectorXd& v) {
       std::vector<double> out(static_cast<std::size_t>(v.size()));
       for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = v[i];

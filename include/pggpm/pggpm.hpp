@@ -32,5 +32,6 @@
 #include "pggpm/rl/gp_dynamics_adapter.hpp"
 #include "pggpm/rl/imaginary_rollout.hpp"
 #include "pggpm/rl/noise.hpp"
+#include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 #include "pggpm/rl/training_loop.hpp"

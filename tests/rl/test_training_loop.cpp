@@ -1,4 +1,5 @@
 #include "pggpm/rl/training_loop.hpp"
+#include "pggpm/rl/presets.hpp"
 
 #include <gtest/gtest.h>
 
@@ -221,6 +222,19 @@ TEST(TrainingLoop, RejectsBadConfig) {
 // A short seeded smoke run: 128-128 networks, 18 episodes (2-3 s in Release). Lenient:
 // the untrained policy scores about −1400 on these starts and this seed reaches about
 // −200; the check asks for a gain of 400 or more at the best evaluation.
+// The comparison preset runs both algorithms with one agent: same seed, same networks.
+TEST(TrainingLoop, ComparisonPresetGivesBothAlgorithmsTheSameAgent) {
+  LoopConfig c = pendulum_comparison_config();
+  EXPECT_NO_THROW(c.validate());
+  Loop pggpm(envs::Pendulum(), envs::Pendulum(), c, 1);
+  c.algorithm = Algorithm::kDDPG;
+  EXPECT_NO_THROW(c.validate());
+  Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 1);
+  EXPECT_NE(pggpm.acceleration(), nullptr);
+  EXPECT_EQ(ddpg.acceleration(), nullptr);
+  EXPECT_EQ(pggpm.agent().save(), ddpg.agent().save());
+}
+
 TEST(TrainingLoop, SmokeRunLearns) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "a learning check: it runs in the release suite (minutes under the sanitizers)";
