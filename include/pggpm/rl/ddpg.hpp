@@ -48,12 +48,15 @@ struct DDPGConfig {
   double gamma = 0.98;                          ///< rl-zoo Pendulum (DDPG paper: 0.99).
   double tau = 0.005;                           ///< TD3 / SB3 (DDPG paper: 0.001).
   double critic_weight_decay = 0.0;             ///< SB3/cleanrl (DDPG paper: 1e-2).
-  double actor_weight_decay = 0.0;              ///< L2 on the actor (Adam, coupled); off in SB3/cleanrl.
+  /// L2 on the actor (Adam, coupled); off in SB3/cleanrl. rl::pendulum_comparison_config
+  /// uses 1e-3: it keeps the tanh output out of saturation, where the actor's gradient
+  /// vanishes (pre-activations grew to |z| ≈ 40–200 without it, seed 9, issue 5 report).
+  double actor_weight_decay = 0.0;
   double max_grad_norm = 0.0;                   ///< off, as in SB3's DDPG and cleanrl.
   /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
-  /// With 400-300 networks and the TrainingConfig defaults, 256 measured 10 of 10 seeds
-  /// at an evaluation mean ≥ −200 within 30 episodes (median 21), 64 measured 7 of 10
-  /// (issue 4's closing note).
+  /// With 400-300 networks and the TrainingConfig defaults, 256 measured 9 of 10 seeds
+  /// at an evaluation mean ≥ −200 within 30 episodes (median 19.5; 10 of 10, median 21,
+  /// on the build before the sparse act kernel), 64 measured 7 of 10 (issue 4's note).
   int batch_size = 256;
   double final_layer_init = 3e-3;               ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
 

@@ -80,13 +80,12 @@ struct TrainingConfig {
   int warmup_steps = 200;
   int updates_per_step = 1;                ///< SB3 train_freq 1, gradient_steps 1; cleanrl.
   /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
-  /// always uses updates_per_step). 10: the model-part helper measured median 5 episodes
-  /// to −200 at 10 against never within 12 episodes at 1 (4 seeds, 128-128).
-  /// train_pendulum's default run (10 seeds, 30 episodes): PGGPM median 7.5 [6, 14]. Note
-  /// that DDPG alone at 10 updates per step reached −200 about as fast (median 7.0
-  /// [5.5, 8.8], 8 of 10 seeds, 12 episodes) but less stably (−319 ± 441 at episode 12):
-  /// much of the speed-up over 1 update per step is the update budget, not the model
-  /// (issue 5 report). Set it equal to updates_per_step for equal update budgets.
+  /// always uses updates_per_step). 10: median 5 episodes to −200 against never within
+  /// 12 episodes at 1 (4 seeds, 128-128; issue 5 report). With
+  /// rl::pendulum_comparison_config (10 seeds, 30 episodes): PGGPM median 4.5, DDPG at 1
+  /// update per step 14.5 — and DDPG at 10 updates per step 5.0: on Pendulum most of the
+  /// speed-up is this update ratio, not the model. Set it equal to updates_per_step for
+  /// equal update budgets.
   int model_updates_per_step = 10;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
