@@ -25,7 +25,9 @@ namespace pggpm::rl {
 ///   * branches from s' (start_from_next): imagined steps from the states the real
 ///     transition reached, one step beyond the real data.
 ///   Together: median 4.5 on seeds 0–9 (10 of 10 reach −200, evaluation −145 ± 4 after
-///   12 episodes) and 4.0 on the held-out seeds 10–19.
+///   12 episodes) and 4.0 on the held-out seeds 10–19 (9 of 10 within 12 episodes). The
+///   default train_pendulum run (30 episodes): PGGPM 4.5 [3.0, 5.8], final −143.6 ± 3.0;
+///   DDPG 14.5 [9.2, 15.8]; DDPG at PGGPM's 10 updates per step 5.0 [4.0, 6.8].
 inline LoopConfig pendulum_comparison_config() {
   LoopConfig c;
   c.agent.actor_hidden = {128, 128};
