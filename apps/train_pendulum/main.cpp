@@ -11,6 +11,9 @@
 //   config.json    the resolved configuration (a valid --config file)
 //   summary.json   per algorithm: episodes (and wall seconds) until the evaluation mean
 //                  first reaches --threshold, median and IQR over seeds, final evaluation
+//   policies/<algo>-seed<N>.pggpm
+//                  each run's final actor as an nn::FrozenPolicy record: load it with
+//                  FrozenPolicy::from_record on the target (float, no allocation in act)
 // then prints the summary table and draws the learning curves with
 // tools/plot_learning_curves.py through the project's .venv (or says how to).
 //
@@ -42,6 +45,7 @@
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/io/file.hpp"
+#include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
 #include "pggpm/version.hpp"
@@ -200,7 +204,17 @@ struct RunSpec {
 
 std::string run_name(const RunSpec& r) { return std::string(rl::algorithm_name(r.algorithm)) + "/seed " + std::to_string(r.seed); }
 
-std::vector<EpisodeRow> run_one(const Settings& s, const RunSpec& spec, pggpm::apps::ProgressPrinter& progress) {
+/// One run's output: its CSV rows and its final actor, frozen (a FrozenPolicy record).
+struct RunResult {
+  std::vector<EpisodeRow> rows;
+  std::string policy;
+};
+
+std::string policy_file(const RunSpec& r) {
+  return std::string(rl::algorithm_name(r.algorithm)) + "-seed" + std::to_string(r.seed) + ".pggpm";
+}
+
+RunResult run_one(const Settings& s, const RunSpec& spec, pggpm::apps::ProgressPrinter& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   rl::LoopConfig config = s.loop;
   config.algorithm = spec.algorithm;
@@ -237,7 +251,8 @@ std::vector<EpisodeRow> run_one(const Settings& s, const RunSpec& spec, pggpm::a
     progress.update(p);
   }
   progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
-  return rows;
+  const pggpm::nn::FrozenPolicy policy(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
+  return {std::move(rows), policy.save()};
 }
 
 /// Per-seed detail and the PGGPM/DDPG ratio under the summary table.
@@ -367,12 +382,15 @@ int main(int argc, char** argv) {
                      ", " + std::to_string(s.episodes) + " episodes) on " + std::to_string(jobs) + " threads -> " +
                      out);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto results = pggpm::apps::run_jobs<std::vector<EpisodeRow>>(
-        runs.size(), jobs, [&](std::size_t i) { return run_one(s, runs[i], progress); });
+    const auto results = pggpm::apps::run_jobs<RunResult>(runs.size(), jobs,
+                                                          [&](std::size_t i) { return run_one(s, runs[i], progress); });
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<EpisodeRow> rows;
-    for (const auto& r : results) rows.insert(rows.end(), r.begin(), r.end());
+    for (const auto& r : results) rows.insert(rows.end(), r.rows.begin(), r.rows.end());
     pggpm::apps::write_tidy_csv(out + "/episodes.csv", rows);
+    make_directories(out + "/policies");
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      pggpm::io::write_file_atomic(out + "/policies/" + policy_file(runs[i]), results[i].policy);
     const pggpm::apps::Summary summary = pggpm::apps::summarize(rows, s.threshold);
     nlohmann::json sj = pggpm::apps::summary_json(summary);
     sj["total_wall_seconds"] = total;

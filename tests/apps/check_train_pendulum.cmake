@@ -2,7 +2,8 @@
 #   -DMODE=run  -DEXE=... -DOUT=...   a tiny-budget comparison; checks that episodes.csv,
 #               config.json and summary.json exist, the CSV header is the tidy header and
 #               that there is one row per (algorithm, seed, episode), and that config.json
-#               is accepted back as --config (and reproduces the CSV bytes but wall_seconds)
+#               is accepted back as --config (and reproduces the CSV bytes but wall_seconds,
+#               and every policies/<algo>-seed<N>.pggpm record byte for byte)
 #   -DMODE=fail -DEXE=... -DOUT=... -DARGS="a;b" -DEXPECT=text
 #               must exit non-zero, print EXPECT on stderr and write no outputs
 cmake_minimum_required(VERSION 3.25)
@@ -69,6 +70,23 @@ if(MODE STREQUAL "run")
   if(NOT a STREQUAL b)
     message(FATAL_ERROR "the same config and seeds gave different CSVs with --jobs 2 and --jobs 1")
   endif()
+  # Each run's final actor, frozen: a pggpm policy record, the same bytes on the rerun.
+  foreach(run pggpm-seed0 pggpm-seed3 ddpg-seed0 ddpg-seed3)
+    foreach(dir a b)
+      if(NOT EXISTS "${OUT}/${dir}/policies/${run}.pggpm")
+        message(FATAL_ERROR "missing ${OUT}/${dir}/policies/${run}.pggpm")
+      endif()
+    endforeach()
+    file(READ "${OUT}/a/policies/${run}.pggpm" head LIMIT 12 HEX)
+    if(NOT head MATCHES "504f4c49$")  # the record's type tag, "POLI"
+      message(FATAL_ERROR "policies/${run}.pggpm is not a policy record (header ${head})")
+    endif()
+    file(SHA256 "${OUT}/a/policies/${run}.pggpm" ha)
+    file(SHA256 "${OUT}/b/policies/${run}.pggpm" hb)
+    if(NOT ha STREQUAL hb)
+      message(FATAL_ERROR "policies/${run}.pggpm differs between --jobs 2 and --jobs 1")
+    endif()
+  endforeach()
 elseif(MODE STREQUAL "fail")
   file(REMOVE_RECURSE "${OUT}")
   execute_process(COMMAND "${EXE}" ${ARGS} ${tiny} --out "${OUT}"
@@ -80,7 +98,7 @@ elseif(MODE STREQUAL "fail")
   if(at EQUAL -1)
     message(FATAL_ERROR "train_pendulum ${ARGS}: stderr does not name '${EXPECT}':\n${stderr}")
   endif()
-  if(EXISTS "${OUT}/episodes.csv" OR EXISTS "${OUT}/config.json")
+  if(EXISTS "${OUT}/episodes.csv" OR EXISTS "${OUT}/config.json" OR EXISTS "${OUT}/policies")
     message(FATAL_ERROR "train_pendulum ${ARGS} failed but wrote outputs in ${OUT}")
   endif()
 else()
