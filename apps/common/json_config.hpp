@@ -70,42 +70,41 @@ class ConfigBinder {
   template <class E>
   void bind_enum(const std::string& name, E& value, const std::vector<std::pair<std::string, E>>& names,
                  const std::string& help) {
+    // The name → value and value → name lookups the JSON and CLI sides share.
+    const auto set_from = [&value, names](const std::string& given) {
+      for (const auto& [s, e] : names)
+        if (s == given) return value = e, true;
+      return false;
+    };
+    const auto current_name = [&value, names]() -> std::optional<std::string> {
+      for (const auto& [s, e] : names)
+        if (e == value) return s;
+      return std::nullopt;
+    };
     Field f;
     f.name = name;
     f.help = help;
-    f.from_json = [&value, name, names](const Json& j) {
+    f.from_json = [name, names, set_from](const Json& j) {
       if (!j.is_string()) throw std::invalid_argument("config key '" + name + "': expected a string, got " + kind(j));
-      for (const auto& [s, e] : names)
-        if (s == j.get<std::string>()) {
-          value = e;
-          return;
-        }
-      throw std::invalid_argument("config key '" + name + "': unknown value '" + j.get<std::string>() +
-                                  "' (expected " + joined(names) + ")");
+      if (!set_from(j.get<std::string>()))
+        throw std::invalid_argument("config key '" + name + "': unknown value '" + j.get<std::string>() +
+                                    "' (expected " + joined(names) + ")");
     };
-    f.to_json = [&value, names]() {
-      for (const auto& [s, e] : names)
-        if (e == value) return Json(s);
-      return Json(nullptr);
+    f.to_json = [current_name]() {
+      const auto s = current_name();
+      return s ? Json(*s) : Json(nullptr);
     };
-    f.add_cli = [&value, name, names, help](CLI::App& app) {
-      std::string current;
-      for (const auto& [s, e] : names)
-        if (e == value) current = s;
+    f.add_cli = [name, names, help, set_from, current_name](CLI::App& app) {
       app.add_option_function<std::string>(
              "--" + name,
-             [&value, name, names](const std::string& given) {
-               for (const auto& [s, e] : names)
-                 if (s == given) {
-                   value = e;
-                   return;
-                 }
-               throw CLI::ValidationError("--" + name,
-                                          "unknown value '" + given + "' (expected " + joined(names) + ")");
+             [name, names, set_from](const std::string& given) {
+               if (!set_from(given))
+                 throw CLI::ValidationError("--" + name,
+                                            "unknown value '" + given + "' (expected " + joined(names) + ")");
              },
              help + " (" + joined(names) + ")")
           ->type_name("NAME")
-          ->default_str(current);
+          ->default_str(current_name().value_or(""));
     };
     add(std::move(f));
   }
