@@ -22,7 +22,7 @@
 #include <type_traits>
 
 #include "pggpm/core/rng.hpp"
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 #include "pggpm/rl/ddpg.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
@@ -140,7 +140,7 @@ void BM_ActorInference(benchmark::State& state) {
 // range(2) = 1: skip inactive units (the default); 0: read every weight.
 void BM_FrozenPolicyInference(benchmark::State& state) {
   DDPG<float> agent = inference_agent<float>(state);
-  pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  pggpm::nn::FrozenPolicy policy = pggpm::nn::freeze(agent.actor(), agent.action_low(), agent.action_high());
   policy.set_skip_inactive(state.range(2) != 0);
   const InferenceInputs in;
   float a[1];
@@ -158,7 +158,7 @@ void BM_FrozenPolicyInference(benchmark::State& state) {
 // accumulators, as fast as a read can go. Compare its time with the inference time.
 void BM_WeightStream(benchmark::State& state) {
   DDPG<float> agent = inference_agent<float>(state);
-  const pggpm::nn::FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  const pggpm::nn::FrozenPolicy policy = pggpm::nn::freeze(agent.actor(), agent.action_low(), agent.action_high());
   const auto& last = policy.packed_layer(policy.num_layers() - 1);
   const float* begin = policy.packed_layer(0).w;
   const float* end = last.b + last.out;

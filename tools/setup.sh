@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(g++ cmake ninja-build pkg-config libeigen3-dev libbox2d-dev googletest libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-user qemu-system-arm g++-aarch64-linux-gnu)
 want_python=0
 if [[ "${1:-}" == "--python" ]]; then
   want_python=1

@@ -45,7 +45,7 @@
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/io/file.hpp"
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
 #include "pggpm/version.hpp"
@@ -251,8 +251,8 @@ RunResult run_one(const Settings& s, const RunSpec& spec, pggpm::apps::ProgressP
     progress.update(p);
   }
   progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
-  const pggpm::nn::FrozenPolicy policy(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
-  return {std::move(rows), policy.save()};
+  const auto policy = pggpm::nn::freeze(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
+  return {std::move(rows), pggpm::nn::save_policy(policy)};
 }
 
 /// Per-seed detail and the PGGPM/DDPG ratio under the summary table.

@@ -10,6 +10,7 @@
 
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/file.hpp"
+#include "pggpm/io/record.hpp"
 
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/envs/pendulum.hpp"
@@ -23,6 +24,8 @@
 #include "pggpm/nn/activation.hpp"
 #include "pggpm/nn/adam.hpp"
 #include "pggpm/nn/dense.hpp"
+#include "pggpm/nn/export_c.hpp"
+#include "pggpm/nn/freeze.hpp"
 #include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/nn/init.hpp"
 #include "pggpm/nn/mlp.hpp"

@@ -4,13 +4,14 @@
 // keep it on, before any Eigen header.
 #undef NDEBUG
 #define EIGEN_RUNTIME_NO_MALLOC
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <vector>
@@ -98,7 +99,7 @@ Vd reference_policy(const MLP<float>& net, const Vd& low, const Vd& high, const 
 
 void expect_equals_actor(std::vector<int> hidden, int obs, Vd low, Vd high) {
   auto agent = make_agent(hidden, obs, low, high, 7);
-  FrozenPolicy policy(agent.actor(), low, high);
+  FrozenPolicy policy = freeze(agent.actor(), low, high);
   ASSERT_EQ(policy.observation_dim(), obs);
   ASSERT_EQ(policy.action_dim(), low.size());
   const Vf center = ((high + low) / 2).cast<float>(), scale = ((high - low) / 2).cast<float>();
@@ -107,7 +108,7 @@ void expect_equals_actor(std::vector<int> hidden, int obs, Vd low, Vd high) {
   for (int k = 0; k < 50; ++k) {
     const Vf s = random_observation(rng, obs);
     Vf a(low.size());
-    ASSERT_TRUE(policy.act(s, a));
+    ASSERT_TRUE(act(policy, s, a));
     // The actor's own forward pass (batched GEMM path), scaled as DDPG does it.
     const Vf tanh_out = agent.actor().forward(s);
     const Vf by_actor = center + scale.cwiseProduct(tanh_out);
@@ -143,7 +144,7 @@ TEST(FrozenPolicy, EqualsTheActorSmallNets) {
 
 TEST(FrozenPolicy, EqualsDDPGAct) {
   auto agent = make_agent({400, 300}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 3);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
   Pcg64 rng(5);
   for (int k = 0; k < 20; ++k) {
     const Vf s = random_observation(rng, 3);
@@ -159,7 +160,7 @@ TEST(FrozenPolicy, EqualsDDPGAct) {
 // agent's own act() (column-major, the same chains), agree bit for bit.
 TEST(FrozenPolicy, SkippingInactiveUnitsIsExact) {
   auto agent = make_agent({128, 256}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 4);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
   EXPECT_TRUE(policy.skip_inactive());
   Pcg64 rng(9);
   int inactive = 0;
@@ -179,13 +180,13 @@ TEST(FrozenPolicy, SkippingInactiveUnitsIsExact) {
   }
   EXPECT_GT(inactive, 50 * 128 / 4) << "too few inactive units: the test would not exercise the skip";
   EXPECT_FALSE(policy.skip_inactive());
-  FrozenPolicy tanh_net(MLP<float>({{3, 20, 1}, Activation::kTanh, Activation::kIdentity}, 1));
+  FrozenPolicy tanh_net = freeze(MLP<float>({{3, 20, 1}, Activation::kTanh, Activation::kIdentity}, 1));
   EXPECT_FALSE(tanh_net.skip_inactive()) << "only a ReLU's zeros are worth skipping";
 }
 
 TEST(FrozenPolicy, NaNPropagatesThroughTheSkip) {
   auto agent = make_agent({40, 30}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 1);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
   const float s[3] = {0.5f, std::numeric_limits<float>::quiet_NaN(), 0.0f};
   float a[1] = {0};
   policy.act(s, a);
@@ -196,10 +197,10 @@ TEST(FrozenPolicy, PlainNetworkHasNoOutputMap) {
   Pcg64 rng(2);
   MLP<float> net({{4, 20, 3}, Activation::kTanh, Activation::kIdentity}, 1);
   initialize(net, rng, InitConfig{-1});
-  FrozenPolicy policy(net);
+  FrozenPolicy policy = freeze(net);
   const Vf s = random_observation(rng, 4);
   Vf a(3);
-  policy.act(s, a);
+  ASSERT_TRUE(act(policy, s, a));
   const Vd x = (net.weight(0).cast<double>() * s.cast<double>() + net.bias(0).cast<double>()).array().tanh().matrix();
   const Vd y = net.weight(1).cast<double>() * x + net.bias(1).cast<double>();
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], y[i], 1e-5 * std::max(1.0, std::abs(y[i])));
@@ -207,7 +208,7 @@ TEST(FrozenPolicy, PlainNetworkHasNoOutputMap) {
 
 TEST(FrozenPolicy, ReadsBackTheWeights) {
   auto agent = make_agent({40, 30}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 1);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
   for (int l = 0; l < 3; ++l) {
     const auto W = agent.actor().weight(l);
     for (Eigen::Index j = 0; j < W.cols(); ++j)
@@ -225,7 +226,7 @@ TEST(FrozenPolicy, DenormalWeightsAreStoredAsZero) {
   initialize(net, rng, InitConfig{-1});
   net.weight(0)(3, 1) = 1e-40f;
   net.weight(1)(0, 5) = -1e-42f;
-  FrozenPolicy policy(net);
+  FrozenPolicy policy = freeze(net);
   EXPECT_EQ(policy.weight(0, 3, 1), 0.0f);
   EXPECT_EQ(policy.weight(1, 0, 5), 0.0f);
   EXPECT_EQ(policy.weight(0, 3, 0), net.weight(0)(3, 0));
@@ -236,15 +237,15 @@ TEST(FrozenPolicy, SaveLoadRoundTripsBitForBit) {
   low << -2, -0.25;
   high << 2, 0.75;
   auto agent = make_agent({400, 300}, 3, low, high, 9);
-  FrozenPolicy policy(agent.actor(), low, high);
-  const std::string record = policy.save();
+  FrozenPolicy policy = freeze(agent.actor(), low, high);
+  const std::string record = save_policy(policy);
   PolicyStatus status = PolicyStatus::kBadValue;
   auto loaded = FrozenPolicy::from_record(record, &status);
   ASSERT_TRUE(loaded.has_value()) << policy_status_name(status);
   EXPECT_EQ(status, PolicyStatus::kOk);
   EXPECT_TRUE(loaded->owns_storage());
-  EXPECT_EQ(loaded->save(), record);
-  EXPECT_EQ(FrozenPolicy::load(record).save(), record);
+  EXPECT_EQ(save_policy(*loaded), record);
+  EXPECT_EQ(save_policy(load_policy(record)), record);
   Pcg64 rng(3);
   for (int k = 0; k < 20; ++k) {
     const Vf s = random_observation(rng, 3);
@@ -264,8 +265,8 @@ TEST(FrozenPolicy, SaveLoadRoundTripsBitForBit) {
 
 TEST(FrozenPolicy, CallerOwnedStorage) {
   auto agent = make_agent({400, 300}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 2);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
-  const std::string record = policy.save();
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
+  const std::string record = save_policy(policy);
   constexpr std::size_t need = FrozenPolicy::storage_floats({3, 400, 300, 1});
   static_assert(need > 121000, "the 400-300 actor has ~121.5k weights");
   PolicyStatus status;
@@ -294,11 +295,65 @@ TEST(FrozenPolicy, CallerOwnedStorage) {
   EXPECT_EQ(FrozenPolicy::storage_floats({3, 0, 1}), 0u);
 }
 
+// A packed parameter block used in place (const, as in flash), with only a workspace
+// written: the same actions as the policy it came from, bit for bit, and no allocation.
+TEST(FrozenPolicy, RunsItsParameterBlockInPlace) {
+  auto agent = make_agent({64, 64}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 12);
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
+  const int sizes[] = {3, 64, 64, 1};
+  ASSERT_EQ(policy.parameter_count(), FrozenPolicy::parameter_floats({3, 64, 64, 1}));
+  EXPECT_EQ(FrozenPolicy::parameter_floats({3, 64, 64, 1}) + FrozenPolicy::workspace_floats({3, 64, 64, 1}),
+            FrozenPolicy::storage_floats({3, 64, 64, 1}));
+  const std::vector<float> block(policy.parameters(), policy.parameters() + policy.parameter_count());
+  std::vector<float> workspace(FrozenPolicy::workspace_floats({3, 64, 64, 1}));
+  PolicyStatus status = PolicyStatus::kBadValue;
+  const long before = g_allocations.load();
+  auto in_place = FrozenPolicy::from_parameters(sizes, 4, Activation::kReLU, Activation::kTanh, block.data(),
+                                                block.size(), workspace.data(), workspace.size(), &status);
+  EXPECT_EQ(g_allocations.load(), before) << "from_parameters allocated";
+  ASSERT_TRUE(in_place.has_value()) << policy_status_name(status);
+  EXPECT_FALSE(in_place->owns_storage());
+  EXPECT_EQ(in_place->parameters(), block.data()) << "the block is used in place, not copied";
+  EXPECT_EQ(save_policy(*in_place), save_policy(policy));
+  Pcg64 rng(5);
+  for (int k = 0; k < 200; ++k) {
+    const Vf s = random_observation(rng, 3);
+    float a, b;
+    policy.act(s.data(), &a);
+    in_place->act(s.data(), &b);
+    ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << k;
+  }
+  EXPECT_EQ(std::memcmp(block.data(), policy.parameters(), block.size() * sizeof(float)), 0)
+      << "act() wrote into the parameter block";
+
+  // Refusals: a block of another length, a non-finite number, an unknown activation, a
+  // workspace too small, an invalid shape.
+  auto refused = [&](const float* p, std::size_t n, Activation hidden, std::size_t room, const int* shape) {
+    status = PolicyStatus::kOk;
+    EXPECT_FALSE(FrozenPolicy::from_parameters(shape, 4, hidden, Activation::kTanh, p, n, workspace.data(), room,
+                                               &status)
+                     .has_value());
+    return status;
+  };
+  EXPECT_EQ(refused(block.data(), block.size() - 1, Activation::kReLU, workspace.size(), sizes),
+            PolicyStatus::kBadShape);
+  std::vector<float> nan_block = block;
+  nan_block[70] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(refused(nan_block.data(), block.size(), Activation::kReLU, workspace.size(), sizes),
+            PolicyStatus::kBadValue);
+  EXPECT_EQ(refused(block.data(), block.size(), static_cast<Activation>(7), workspace.size(), sizes),
+            PolicyStatus::kBadValue);
+  EXPECT_EQ(refused(block.data(), block.size(), Activation::kReLU, workspace.size() - 1, sizes),
+            PolicyStatus::kStorageTooSmall);
+  const int zero[] = {3, 0, 64, 1};
+  EXPECT_EQ(refused(block.data(), block.size(), Activation::kReLU, workspace.size(), zero), PolicyStatus::kBadShape);
+}
+
 // ---- refusals ----------------------------------------------------------------------
 
 std::string small_record() {
   auto agent = make_agent({20, 17}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 4);
-  return FrozenPolicy(agent.actor(), agent.action_low(), agent.action_high()).save();
+  return save_policy(freeze(agent.actor(), agent.action_low(), agent.action_high()));
 }
 
 PolicyStatus status_of(const std::string& record) {
@@ -402,7 +457,7 @@ TEST(FrozenPolicyRecord, CorruptTruncatedAndMismatchedRecordsAreRefused) {
     EXPECT_EQ(status_of(w.finish()), PolicyStatus::kTruncated);
   }
   // The throwing convenience says why.
-  EXPECT_THROW(FrozenPolicy::load(magic), Error);
+  EXPECT_THROW(load_policy(magic), Error);
   PolicyStatus st;
   EXPECT_EQ(FrozenPolicy::required_storage(magic, &st), 0u);
   EXPECT_EQ(st, PolicyStatus::kNotARecord);
@@ -410,10 +465,10 @@ TEST(FrozenPolicyRecord, CorruptTruncatedAndMismatchedRecordsAreRefused) {
 
 TEST(FrozenPolicyRecord, BadTrainingSideInputIsRejected) {
   auto agent = make_agent({20}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 1);
-  EXPECT_THROW(FrozenPolicy(agent.actor(), Vd::Constant(2, -1), Vd::Constant(2, 1)), Error);
-  EXPECT_THROW(FrozenPolicy(agent.actor(), Vd::Constant(1, 1), Vd::Constant(1, -1)), Error);
+  EXPECT_THROW(freeze(agent.actor(), Vd::Constant(2, -1), Vd::Constant(2, 1)), Error);
+  EXPECT_THROW(freeze(agent.actor(), Vd::Constant(1, 1), Vd::Constant(1, -1)), Error);
   agent.actor().parameters()[3] = std::nanf("");
-  EXPECT_THROW(FrozenPolicy(agent.actor(), Vd::Constant(1, -1), Vd::Constant(1, 1)), Error);
+  EXPECT_THROW(freeze(agent.actor(), Vd::Constant(1, -1), Vd::Constant(1, 1)), Error);
 }
 
 // ---- allocation-free act -----------------------------------------------------------
@@ -436,7 +491,7 @@ TEST(FrozenPolicyNoMalloc, GuardIsActiveAndFires) {
 
 TEST(FrozenPolicyNoMalloc, ActAllocatesNothing) {
   auto agent = make_agent({400, 300}, 3, Vd::Constant(1, -2), Vd::Constant(1, 2), 6);
-  FrozenPolicy policy(agent.actor(), agent.action_low(), agent.action_high());
+  FrozenPolicy policy = freeze(agent.actor(), agent.action_low(), agent.action_high());
   Vf s(3);
   s << 0.1f, -0.4f, 2.0f;
   Vf a(1);
@@ -447,10 +502,10 @@ TEST(FrozenPolicyNoMalloc, ActAllocatesNothing) {
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = 0; k < 3; ++k) {
     policy.act(s.data(), raw);
-    EXPECT_TRUE(policy.act(s, a));
-    EXPECT_TRUE(policy.act(fixed_obs, fixed));
-    EXPECT_TRUE(policy.act(Eigen::Map<const Vf>(s.data(), 3), Eigen::Map<Vf>(raw, 1)));
-    EXPECT_FALSE(policy.act(s.head(2), a));  // wrong size: refused, nothing written
+    EXPECT_TRUE(act(policy, s, a));
+    EXPECT_TRUE(act(policy, fixed_obs, fixed));
+    EXPECT_TRUE(act(policy, Eigen::Map<const Vf>(s.data(), 3), Eigen::Map<Vf>(raw, 1)));
+    EXPECT_FALSE(act(policy, s.head(2), a));  // wrong size: refused, nothing written
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(g_allocations.load(), before);

@@ -1,7 +1,7 @@
 // The embedded path needs no exceptions: this file is compiled with -fno-exceptions
 // (tests/nn/CMakeLists.txt). It loads a FrozenPolicy from a record, into static storage
 // and into its own allocation, runs act(), and reads refusals as statuses.
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@ namespace {
 std::string make_record(MLP<float>& net) {
   Pcg64 rng(21);
   initialize(net, rng, InitConfig{-1});
-  return FrozenPolicy(net, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2)).save();
+  return save_policy(freeze(net, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2)));
 }
 
 // π(s) in double, by definition, from the network's float weights.

@@ -10,19 +10,9 @@
 #include <string>
 
 #include "pggpm/core/assert.hpp"
+#include "pggpm/nn/activation_type.hpp"
 
 namespace pggpm::nn {
-
-enum class Activation : std::uint8_t { kIdentity = 0, kReLU = 1, kTanh = 2 };
-
-inline const char* activation_name(Activation a) {
-  switch (a) {
-    case Activation::kIdentity: return "identity";
-    case Activation::kReLU: return "relu";
-    case Activation::kTanh: return "tanh";
-  }
-  return "?";
-}
 
 inline Activation parse_activation(const std::string& name) {
   if (name == "identity" || name == "linear") return Activation::kIdentity;

@@ -178,9 +178,13 @@ inline void matvec_panel(const float* w, std::ptrdiff_t cs, const int* column, c
 }
 
 /// Most accumulators one pass holds: all but a few of the vector registers (32 with
-/// AVX-512, 16 with AVX or SSE).
+/// AVX-512, 16 with AVX or SSE). On 32-bit ARM without NEON (Cortex-M4F and the like) the
+/// four-float vectors are lowered to scalar FPU code: four of them are 16 of the FPU's 32
+/// single-precision registers, and only four panel variants go to flash.
 #if defined(__AVX512F__)
 inline constexpr int kMatVecMaxVectors = 28;
+#elif defined(__arm__) && !defined(__ARM_NEON)
+inline constexpr int kMatVecMaxVectors = 4;
 #else
 inline constexpr int kMatVecMaxVectors = 12;
 #endif

@@ -1,0 +1,28 @@
+// pggpm_export_c <policy.pggpm> <name> <out.h>: writes a FrozenPolicy record as one
+// self-contained C99 header (nn/export_c.hpp), atomically.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "pggpm/io/file.hpp"
+#include "pggpm/nn/export_c.hpp"
+#include "pggpm/nn/freeze.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: pggpm_export_c <policy.pggpm> <name> <out.h>\n"
+                         "  writes the policy as one C99 header: <name>_parameters, <name>_act\n");
+    return 2;
+  }
+  try {
+    const std::string record = pggpm::io::read_file(argv[1]);
+    const pggpm::nn::FrozenPolicy policy = pggpm::nn::load_policy(record);
+    std::string source = argv[1];
+    source = source.substr(source.find_last_of('/') + 1);  // the file name only: same header from any checkout
+    pggpm::io::write_file_atomic(argv[3], pggpm::nn::export_c_header(policy, argv[2], source));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pggpm_export_c: %s: %s\n", argv[1], e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,111 @@
+#pragma once
+// The training side of nn::FrozenPolicy (nn/frozen_policy.hpp, the target header):
+// freezing a trained MLP, writing and reading its record with the throwing io/binary.hpp
+// tools, and an Eigen overload of act(). Bad input is reported by PGGPM_ENSURE.
+//
+//   auto policy = nn::freeze(agent.actor(), agent.action_low(), agent.action_high());
+//   io::write_file_atomic("policy.pggpm", nn::save_policy(policy));
+//   auto again = nn::load_policy(io::read_file("policy.pggpm"));
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "pggpm/core/assert.hpp"
+#include "pggpm/io/binary.hpp"
+#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/mlp.hpp"
+
+namespace pggpm::nn {
+
+namespace detail {
+// Packs a network with the output map c + h ⊙ y into storage the policy owns.
+inline FrozenPolicy freeze_with_map(const MLP<float>& net, const float* center, const float* scale) {
+  PGGPM_ENSURE(net.num_layers() <= FrozenPolicy::kMaxLayers, "FrozenPolicy: %d layers, at most %d",
+               net.num_layers(), FrozenPolicy::kMaxLayers);
+  PGGPM_ENSURE(net.parameters().allFinite(), "FrozenPolicy: the network's parameters contain NaN or infinity");
+  FrozenPolicy::Network n;
+  n.count = net.num_layers() + 1;
+  for (int i = 0; i < n.count; ++i) n.sizes[i] = net.shape().sizes[i];
+  n.hidden = net.shape().hidden_activation;
+  n.output = net.shape().output_activation;
+  n.center = reinterpret_cast<const char*>(center);
+  n.scale = reinterpret_cast<const char*>(scale);
+  for (int l = 0; l < net.num_layers(); ++l) {
+    n.w[l] = reinterpret_cast<const char*>(net.weight(l).data());
+    n.b[l] = reinterpret_cast<const char*>(net.bias(l).data());
+  }
+  PolicyStatus s = PolicyStatus::kOk;
+  auto policy = FrozenPolicy::from_network_allocated(n, &s);
+  PGGPM_ENSURE(policy.has_value(), "FrozenPolicy: %s", policy_status_name(s));
+  return std::move(*policy);
+}
+}  // namespace detail
+
+/// Freezes a trained actor with the DDPG output map for these action bounds.
+inline FrozenPolicy freeze(const MLP<float>& actor, const Eigen::VectorXd& action_low,
+                           const Eigen::VectorXd& action_high) {
+  PGGPM_ENSURE(action_low.size() == actor.output_dim() && action_high.size() == actor.output_dim(),
+               "FrozenPolicy: %lld/%lld action bounds for a network with %lld outputs",
+               static_cast<long long>(action_low.size()), static_cast<long long>(action_high.size()),
+               static_cast<long long>(actor.output_dim()));
+  PGGPM_ENSURE(action_low.allFinite() && action_high.allFinite() && (action_high.array() > action_low.array()).all(),
+               "FrozenPolicy: action bounds must be finite with high > low");
+  const Eigen::VectorXf center = ((action_high + action_low) / 2).cast<float>();
+  const Eigen::VectorXf scale = ((action_high - action_low) / 2).cast<float>();
+  return detail::freeze_with_map(actor, center.data(), scale.data());
+}
+
+/// Freezes a network as it is (c = 0, h = 1).
+inline FrozenPolicy freeze(const MLP<float>& network) {
+  const Eigen::VectorXf center = Eigen::VectorXf::Zero(network.output_dim());
+  const Eigen::VectorXf scale = Eigen::VectorXf::Ones(network.output_dim());
+  return detail::freeze_with_map(network, center.data(), scale.data());
+}
+
+/// The record described in nn/frozen_policy.hpp.
+inline std::string save_policy(const FrozenPolicy& policy) {
+  io::BinaryWriter w(FrozenPolicy::kTag, FrozenPolicy::kVersion);
+  const int layers = policy.num_layers();
+  w.pod(static_cast<std::uint32_t>(layers + 1));
+  for (int l = 0; l <= layers; ++l) w.pod(static_cast<std::int32_t>(policy.size(l)));
+  w.pod(static_cast<std::uint8_t>(policy.hidden_activation()));
+  w.pod(static_cast<std::uint8_t>(policy.output_activation()));
+  Eigen::VectorXf center(policy.action_dim()), scale(policy.action_dim());
+  for (int i = 0; i < policy.action_dim(); ++i) {
+    center[i] = policy.action_center(i);
+    scale[i] = policy.action_scale(i);
+  }
+  w.matrix(center);
+  w.matrix(scale);
+  for (int l = 0; l < layers; ++l) {
+    const int in = policy.size(l), out = policy.size(l + 1);
+    Eigen::MatrixXf W(out, in);
+    Eigen::VectorXf b(out);
+    for (int j = 0; j < in; ++j)
+      for (int i = 0; i < out; ++i) W(i, j) = policy.weight(l, i, j);
+    for (int i = 0; i < out; ++i) b[i] = policy.bias(l, i);
+    w.matrix(W);
+    w.matrix(b);
+  }
+  return w.finish();
+}
+
+/// Loads a record, throwing (PGGPM_ENSURE) with the reason if it is refused.
+inline FrozenPolicy load_policy(std::string_view record) {
+  PolicyStatus s = PolicyStatus::kOk;
+  auto p = FrozenPolicy::from_record(record, &s);
+  PGGPM_ENSURE(p.has_value(), "FrozenPolicy: cannot load record: %s", policy_status_name(s));
+  return std::move(*p);
+}
+
+/// act() on Eigen vectors; returns false (and writes nothing) if a size is wrong.
+inline bool act(FrozenPolicy& policy, const Eigen::Ref<const Eigen::VectorXf>& observation,
+                Eigen::Ref<Eigen::VectorXf> action) noexcept {
+  if (observation.size() != policy.observation_dim() || action.size() != policy.action_dim()) return false;
+  policy.act(observation.data(), action.data());
+  return true;
+}
+
+}  // namespace pggpm::nn
