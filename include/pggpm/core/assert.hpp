@@ -56,10 +56,12 @@ inline ErrorHandler set_error_handler(ErrorHandler handler) {
 
 namespace detail {
 
+// The standard attribute comes first: Clang accepts no [[...]] after __attribute__.
+[[noreturn]]
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
-[[noreturn]] inline void raise(const char* file, int line, const char* fmt, ...) {
+inline void raise(const char* file, int line, const char* fmt, ...) {
   char buffer[1024];
   va_list args;
   va_start(args, fmt);
