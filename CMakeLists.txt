@@ -1,7 +1,17 @@
 cmake_minimum_required(VERSION 3.16)
 
+# The version is written once, in include/pggpm/version.hpp.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/pggpm/version.hpp _pggpm_version_lines
+     REGEX "^#define PGGPM_VERSION_(MAJOR|MINOR|PATCH) [0-9]+$")
+foreach(_part MAJOR MINOR PATCH)
+  if(NOT _pggpm_version_lines MATCHES "PGGPM_VERSION_${_part} ([0-9]+)")
+    message(FATAL_ERROR "pggpm: no PGGPM_VERSION_${_part} in include/pggpm/version.hpp")
+  endif()
+  set(_pggpm_version_${_part} ${CMAKE_MATCH_1})
+endforeach()
+
 project(pggpm
-  VERSION 0.1.0
+  VERSION ${_pggpm_version_MAJOR}.${_pggpm_version_MINOR}.${_pggpm_version_PATCH}
   DESCRIPTION "Policy Gradient with Gaussian Process Modelling: sparse online GP models + DDPG in C++17"
   LANGUAGES CXX)
 
@@ -11,6 +21,8 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
   set(PGGPM_IS_TOP_LEVEL ON)
 else()
   set(PGGPM_IS_TOP_LEVEL OFF)
+  # The parent sees the version as find_package would report it.
+  set(pggpm_VERSION ${PROJECT_VERSION} PARENT_SCOPE)
 endif()
 
 option(PGGPM_BUILD_TESTS      "Build the googletest suite"          ${PGGPM_IS_TOP_LEVEL})
@@ -21,7 +33,16 @@ option(PGGPM_NATIVE           "Compile our own targets with -march=native" ${PGG
 option(PGGPM_WERROR           "Warnings are errors in our own targets" ${PGGPM_IS_TOP_LEVEL})
 
 include(GNUInstallDirs)
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Eigen 3.4: a parent project that already provides Eigen3::Eigen keeps its own.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.4 NO_MODULE QUIET)
+  if(NOT Eigen3_FOUND)
+    message(FATAL_ERROR
+      "pggpm needs Eigen 3.4 or newer (its CMake package, Eigen3Config.cmake) and did not "
+      "find it. Install it (Debian: apt-get install libeigen3-dev, or tools/setup.sh) or "
+      "point CMake at it with -DEigen3_DIR=<dir holding Eigen3Config.cmake>.")
+  endif()
+endif()
 
 # ---------------------------------------------------------------------------------------
 # The library: header-only, INTERFACE, the same name in-tree and installed.

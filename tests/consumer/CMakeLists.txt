@@ -6,6 +6,8 @@ set(PGGPM_CONSUMER_MODE "find_package" CACHE STRING "find_package or add_subdire
 if(PGGPM_CONSUMER_MODE STREQUAL "find_package")
   find_package(pggpm CONFIG REQUIRED)
 else()
+  # A parent that already has Eigen3::Eigen: pggpm uses it and does not look again.
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
   add_subdirectory(${PGGPM_SOURCE_DIR} pggpm)
   # As a subproject pggpm must not build its tests, apps or benchmarks.
   if(PGGPM_BUILD_TESTS OR PGGPM_BUILD_APPS OR PGGPM_BUILD_BENCHMARKS OR PGGPM_INSTALL)
@@ -13,7 +15,14 @@ else()
   endif()
 endif()
 
+# The version CMake reports (pggpmConfigVersion.cmake, or project() as a subproject) must be
+# the one the headers report; main.cpp compares them.
+if(NOT pggpm_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$")
+  message(FATAL_ERROR "pggpm_VERSION is '${pggpm_VERSION}', not MAJOR.MINOR.PATCH")
+endif()
+
 add_executable(pggpm_consumer main.cpp)
+target_compile_definitions(pggpm_consumer PRIVATE PGGPM_CONSUMER_CMAKE_VERSION="${pggpm_VERSION}")
 set_target_properties(pggpm_consumer PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_compile_options(pggpm_consumer PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(pggpm_consumer PRIVATE pggpm::pggpm)

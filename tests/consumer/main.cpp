@@ -7,7 +7,12 @@
 #include <cstring>
 
 int main() {
-  if (std::strcmp(pggpm::version_string(), PGGPM_VERSION_STRING) != 0) return 1;
+  // The header's version against the one CMake found (tests/consumer/CMakeLists.txt).
+  if (std::strcmp(pggpm::version_string(), PGGPM_CONSUMER_CMAKE_VERSION) != 0) {
+    std::fprintf(stderr, "version mismatch: header %s, CMake %s\n", pggpm::version_string(),
+                 PGGPM_CONSUMER_CMAKE_VERSION);
+    return 1;
+  }
 
   pggpm::envs::Pendulum env;
   auto obs = env.reset(0);
