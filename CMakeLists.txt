@@ -89,6 +89,13 @@ if(PGGPM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Every public header compiles on its own, under our warnings (part of the test build).
+if(PGGPM_BUILD_TESTS)
+  include(cmake/pggpmHeaderCheck.cmake)
+  pggpm_add_header_check(pggpm_headers_selfcontained ${CMAKE_CURRENT_SOURCE_DIR}/include
+                         pggpm::pggpm pggpm_build_flags)
+endif()
+
 # ---------------------------------------------------------------------------------------
 if(PGGPM_INSTALL)
   include(CMakePackageConfigHelpers)

@@ -56,12 +56,14 @@ inline ErrorHandler set_error_handler(ErrorHandler handler) {
 
 namespace detail {
 
-// The standard attribute comes first: Clang accepts no [[...]] after __attribute__.
-[[noreturn]]
 #if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
+#define PGGPM_DETAIL_PRINTF_FORMAT(fmt_index, first_arg) __attribute__((format(printf, fmt_index, first_arg)))
+#else
+#define PGGPM_DETAIL_PRINTF_FORMAT(fmt_index, first_arg)
 #endif
-inline void raise(const char* file, int line, const char* fmt, ...) {
+
+// [[noreturn]] first: Clang accepts no [[...]] after an __attribute__.
+[[noreturn]] PGGPM_DETAIL_PRINTF_FORMAT(3, 4) inline void raise(const char* file, int line, const char* fmt, ...) {
   char buffer[1024];
   va_list args;
   va_start(args, fmt);
@@ -84,16 +86,16 @@ inline void raise(const char* file, int line, const char* fmt, ...) {
 }  // namespace detail
 }  // namespace pggpm
 
-#define PGGPM_ENSURE(cond, ...)                                         \
-  do {                                                                  \
+#define PGGPM_ENSURE(cond, ...)                                           \
+  do {                                                                    \
     if (!(cond)) ::pggpm::detail::raise(__FILE__, __LINE__, __VA_ARGS__); \
   } while (false)
 
 #ifdef NDEBUG
 #define PGGPM_ASSERT(cond) ((void)0)
 #else
-#define PGGPM_ASSERT(cond)                                                               \
-  do {                                                                                   \
+#define PGGPM_ASSERT(cond)                                                                       \
+  do {                                                                                           \
     if (!(cond)) ::pggpm::detail::raise(__FILE__, __LINE__, "internal check failed: %s", #cond); \
   } while (false)
 #endif
