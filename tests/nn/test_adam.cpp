@@ -111,8 +111,10 @@ TEST(ScopedFlushDenormals, FlushesInsideAndRestoresOutside) {
   {
     ScopedFlushDenormals flush;
     const float inside = tiny * scale;  // 1e-40 is denormal: flushed
-#if PGGPM_HAS_MXCSR
+#if PGGPM_HAS_MXCSR || PGGPM_HAS_FPCR
     EXPECT_EQ(inside, 0.0f);
+#else
+    EXPECT_GT(inside, 0.0f);  // no flush control on this target: gradual underflow
 #endif
   }
   const float outside = tiny * scale;
