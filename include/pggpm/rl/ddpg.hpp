@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -226,6 +227,7 @@ class DDPG {
     actor_optimizer_.step(actor_.parameters(), actor_.gradient());
     soft_update_targets();
     ++updates_;
+    check_finite(stats);
     return stats;
   }
 
@@ -286,6 +288,27 @@ class DDPG {
     actor_.zero_gradient();
     actor_.backward(dloss_daction);
     return loss;
+  }
+
+  /// After an update: a non-finite loss or parameter means the agent diverged (a learning
+  /// rate too large, a poisoned sample). The run cannot continue; the message names the
+  /// update and the cause, so it is not mistaken for a later error (a NaN action).
+  void check_finite(const DDPGUpdateStats& stats) const {
+    const char* cause = nullptr;
+    char loss[64];
+    if (!std::isfinite(stats.critic_loss)) {
+      std::snprintf(loss, sizeof(loss), "critic loss %g", stats.critic_loss);
+      cause = loss;
+    } else if (!std::isfinite(stats.actor_loss)) {
+      std::snprintf(loss, sizeof(loss), "actor loss %g", stats.actor_loss);
+      cause = loss;
+    } else if (!critic_.parameters().allFinite()) {
+      cause = "critic parameters not finite";
+    } else if (!actor_.parameters().allFinite()) {
+      cause = "actor parameters not finite";
+    }
+    PGGPM_ENSURE(cause == nullptr, "DDPG diverged at update %llu (%s)", static_cast<unsigned long long>(updates_),
+                 cause ? cause : "");
   }
 
   void soft_update_targets() {

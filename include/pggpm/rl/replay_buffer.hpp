@@ -12,7 +12,9 @@
 // DDPG calls it with no second buffer.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "pggpm/core/assert.hpp"
@@ -85,6 +87,17 @@ class ReplayBuffer {
     PGGPM_ENSURE(observation.allFinite() && action.allFinite() && next_observation.allFinite() &&
                      std::isfinite(reward),
                  "ReplayBuffer::add: transition contains NaN or infinity");
+    // What is stored is the Scalar value: a finite double beyond Scalar's range (1e39 for
+    // float) would be stored as infinity. Checked in double, before any cast.
+    const auto fits = [](double v) { return std::abs(v) <= static_cast<double>(std::numeric_limits<Scalar>::max()); };
+    bool representable = fits(reward);
+    for (Index r = 0; r < observation_dim_; ++r)
+      representable = representable && fits(static_cast<double>(observation.coeff(r))) &&
+                      fits(static_cast<double>(next_observation.coeff(r)));
+    for (Index r = 0; r < action_dim_; ++r) representable = representable && fits(static_cast<double>(action.coeff(r)));
+    PGGPM_ENSURE(representable, "ReplayBuffer::add: a value of the transition is outside the range of the buffer's "
+                                "%zu-byte scalar (|x| > %g)", sizeof(Scalar),
+                 static_cast<double>(std::numeric_limits<Scalar>::max()));
     const Index i = next_;
     // Element loops: tiny fixed-size inputs into a dynamic column (GCC 12 warns about the
     // vectorised path of the equivalent Eigen assignment).

@@ -111,6 +111,9 @@ struct TrainingConfig {
     PGGPM_ENSURE(eval_episodes >= 0, "TrainingConfig.eval_episodes must be >= 0 (got %d)", eval_episodes);
     PGGPM_ENSURE(eval_seed_base >= (std::uint64_t{1} << 31),
                  "TrainingConfig.eval_seed_base must be >= 2^31 so evaluation starts differ from training starts");
+    PGGPM_ENSURE(eval_seed_base <= ~std::uint64_t{0} - static_cast<std::uint64_t>(eval_episodes > 0 ? eval_episodes : 0),
+                 "TrainingConfig.eval_seed_base + eval_episodes must not pass 2^64 (the evaluation seeds would wrap "
+                 "into the training range)");
   }
 };
 
