@@ -24,6 +24,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -119,23 +120,52 @@ class ConfigBinder {
     }
   }
 
+  /// Parses `text` (a duplicate key is an error; a number too large for a double names
+  /// its key) and applies it.
   void apply_json_text(const std::string& text, const std::string& what = "config") {
+    std::vector<std::set<std::string>> open_objects;
+    std::string last_key;
+    std::string duplicate;
+    const Json::parser_callback_t track = [&](int, Json::parse_event_t event, Json& parsed) {
+      if (event == Json::parse_event_t::object_start) {
+        open_objects.emplace_back();
+      } else if (event == Json::parse_event_t::object_end) {
+        if (!open_objects.empty()) open_objects.pop_back();
+      } else if (event == Json::parse_event_t::key) {
+        last_key = parsed.get<std::string>();
+        if (!open_objects.empty() && !open_objects.back().insert(last_key).second && duplicate.empty())
+          duplicate = last_key;
+      }
+      return true;
+    };
     Json j;
     try {
-      j = Json::parse(text);
+      j = Json::parse(text, track);
     } catch (const Json::parse_error& e) {
       throw std::invalid_argument(what + ": not valid JSON: " + e.what());
+    } catch (const Json::exception& e) {  // e.g. out_of_range: a number that overflows a double
+      throw std::invalid_argument(what + ": " + (last_key.empty() ? std::string() : "key '" + last_key + "': ") +
+                                  e.what());
     }
+    if (!duplicate.empty()) throw std::invalid_argument(what + ": key '" + duplicate + "' appears twice");
     apply_json(j);
   }
+
+  /// Config files larger than this are refused (read at most this much + 1 byte, so a
+  /// device or FIFO cannot fill memory).
+  static constexpr std::size_t kMaxFileBytes = std::size_t{1} << 20;
 
   void apply_json_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::invalid_argument("config file '" + path + "' cannot be opened");
-    std::stringstream ss;
-    ss << in.rdbuf();
+    std::string text(kMaxFileBytes + 1, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxFileBytes)
+      throw std::invalid_argument("config file '" + path + "' is larger than " + std::to_string(kMaxFileBytes) +
+                                  " bytes");
     try {
-      apply_json_text(ss.str(), "config file '" + path + "'");
+      apply_json_text(text, "config file '" + path + "'");
     } catch (const std::invalid_argument& e) {
       const std::string m = e.what();
       if (m.rfind("config file", 0) == 0) throw;

@@ -7,6 +7,8 @@
 // reader never sees a half-written file.
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -98,12 +100,82 @@ inline std::vector<EpisodeRow> sorted_rows(std::vector<EpisodeRow> rows) {
   return rows;
 }
 
-/// The whole file as text (header + sorted rows).
-inline std::string tidy_csv_text(const std::vector<EpisodeRow>& rows) {
+namespace detail {
+inline std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',') out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+inline std::uint64_t parse_unsigned(const std::string& f, const char* column) {
+  if (f.empty() || f.size() > 20 || f.find_first_not_of("0123456789") != std::string::npos)
+    throw std::invalid_argument(std::string("tidy CSV: ") + column + " '" + f + "' is not a non-negative integer");
+  errno = 0;
+  const unsigned long long v = std::strtoull(f.c_str(), nullptr, 10);
+  if (errno == ERANGE) throw std::invalid_argument(std::string("tidy CSV: ") + column + " '" + f + "' is too large");
+  return v;
+}
+inline std::int64_t parse_signed(const std::string& f, const char* column) {
+  const bool negative = !f.empty() && f[0] == '-';
+  const std::uint64_t m = parse_unsigned(negative ? f.substr(1) : f, column);
+  if (m > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+    throw std::invalid_argument(std::string("tidy CSV: ") + column + " '" + f + "' is out of range");
+  return negative ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+}
+inline double parse_number(const std::string& f, const char* column) {
+  if (f == "nan") return std::numeric_limits<double>::quiet_NaN();
+  if (f == "inf") return std::numeric_limits<double>::infinity();
+  if (f == "-inf") return -std::numeric_limits<double>::infinity();
+  char* end = nullptr;
+  const double v = f.empty() ? 0.0 : std::strtod(f.c_str(), &end);
+  if (f.empty() || end != f.c_str() + f.size() || !std::isfinite(v))
+    throw std::invalid_argument(std::string("tidy CSV: ") + column + " '" + f + "' is not a number");
+  return v;
+}
+}  // namespace detail
+
+/// Reads back one line written by format_row() (without its newline): the exact values
+/// ("%.17g" round-trips). Throws std::invalid_argument naming the bad column.
+inline EpisodeRow parse_row(const std::string& line) {
+  const std::vector<std::string> f = detail::split_fields(line);
+  if (f.size() != tidy_csv_columns().size())
+    throw std::invalid_argument("tidy CSV: a row has " + std::to_string(f.size()) + " columns, expected " +
+                                std::to_string(tidy_csv_columns().size()));
+  EpisodeRow r;
+  if (f[0].empty() || f[0].find('"') != std::string::npos)
+    throw std::invalid_argument("tidy CSV: bad algorithm name '" + f[0] + "'");
+  r.algorithm = f[0];
+  r.seed = detail::parse_unsigned(f[1], "seed");
+  r.episode = detail::parse_unsigned(f[2], "episode");
+  r.env_steps = detail::parse_unsigned(f[3], "env_steps");
+  r.imaginary_samples = detail::parse_unsigned(f[4], "imaginary_samples");
+  r.transition_basis = detail::parse_signed(f[5], "transition_basis");
+  r.reward_basis = detail::parse_signed(f[6], "reward_basis");
+  r.train_return = detail::parse_number(f[7], "train_return");
+  r.eval_mean = detail::parse_number(f[8], "eval_mean");
+  r.eval_std = detail::parse_number(f[9], "eval_std");
+  r.critic_loss = detail::parse_number(f[10], "critic_loss");
+  r.actor_loss = detail::parse_number(f[11], "actor_loss");
+  r.updates = detail::parse_unsigned(f[12], "updates");
+  r.model_observation_mse = detail::parse_number(f[13], "model_observation_mse");
+  r.model_reward_mse = detail::parse_number(f[14], "model_reward_mse");
+  r.wall_seconds = detail::parse_number(f[15], "wall_seconds");
+  return r;
+}
+
+/// The header line (with its newline).
+inline std::string tidy_csv_header() {
   std::string out;
   const auto& cols = tidy_csv_columns();
   for (std::size_t k = 0; k < cols.size(); ++k) out += (k ? "," : "") + cols[k];
-  out += '\n';
+  return out + '\n';
+}
+
+/// The whole file as text (header + sorted rows).
+inline std::string tidy_csv_text(const std::vector<EpisodeRow>& rows) {
+  std::string out = tidy_csv_header();
   for (const EpisodeRow& r : sorted_rows(rows)) out += format_row(r);
   return out;
 }

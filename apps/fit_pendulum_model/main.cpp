@@ -24,10 +24,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "app_main.hpp"
+#include "run_directory.hpp"
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/pendulum.hpp"
@@ -200,9 +202,7 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int fit(int argc, char** argv) {
   CLI::App app{"The paper's model-fitting experiment (Figs. 1, 2): online GP fits of Pendulum-v1 dynamics and reward"};
   int runs = 5;
   Eigen::Index samples = 2000, test_samples = 1000, every = 20;
@@ -232,8 +232,8 @@ int main(int argc, char** argv) {
   app.add_option("--best-reward-noise", best_reward_noise, "best: reward σn² (standardised)");
   app.add_option("--best-reward-novelty", best_reward_nu, "best: reward ν");
   CLI11_PARSE(app, argc, argv);
+  if (out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
 
-  std::filesystem::create_directories(out);
   Settings paper{paper_config(7.0, 1000, true), paper_config(4.0, 800, true)};
   Settings deflt{paper_config(7.0, 1000, false), paper_config(4.0, 800, false)};
   Settings best = deflt;
@@ -243,6 +243,16 @@ int main(int argc, char** argv) {
   best.reward.kernel.length_scales = Eigen::Map<const Eigen::VectorXd>(best_reward_ls.data(), 3);
   best.reward.noise_variance = best_reward_noise;
   best.reward.novelty_threshold = best_reward_nu;
+  try {  // every GP setting is checked before the directory is touched or anything runs
+    for (const Settings* s : {&paper, &deflt, &best}) {
+      gp::SparseOnlineGP<3, 1>{s->transition};
+      gp::SparseOnlineGP<3, 1, 1>{s == &best ? SparseOnlineGPConfig{} : s->reward};
+    }
+    gp::SparseOnlineGP<2, 1, 1>{best.reward};
+  } catch (const pggpm::Error& e) {
+    throw std::invalid_argument(std::string("invalid setting: ") + e.what());
+  }
+  const apps::RunDirectory dir(out);  // created and locked: one process per directory
 
   std::vector<Row> rows;
   nlohmann::json summary;
@@ -324,3 +334,7 @@ int main(int argc, char** argv) {
   std::printf("wrote %s/model_fit.csv and %s/model_fit_summary.json\n", out.c_str(), out.c_str());
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return pggpm::apps::run_main("fit_pendulum_model", argc, argv, fit); }

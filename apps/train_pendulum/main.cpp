@@ -6,28 +6,45 @@
 //   train_pendulum --config my.json --horizon 3      # a JSON file; flags override it
 //
 // Every configuration field is a flag of the same name (--help lists them) and a key of
-// the JSON config file. Writes, atomically, to --out:
-//   episodes.csv   tidy CSV, one row per (algorithm, seed, episode) (apps/common/tidy_csv.hpp)
-//   config.json    the resolved configuration (a valid --config file)
+// the JSON config file. Sizes are bounded and the memory they need is estimated before
+// anything is allocated. --out belongs to one process (an exclusive lock); it must be
+// empty, or hold a run of the same configuration (--resume), or a previous run whose
+// outputs --overwrite removes. Writes to --out:
+//   config.json    the resolved configuration (a valid --config file), first
+//   runs/<algo>-seed<N>.csv
+//                  each run's rows, appended as each episode ends (whole rows, synced)
+//   checkpoints/<algo>-seed<N>.ckpt
+//                  each run's full state every --checkpoint_every episodes and on Ctrl-C
+//                  (atomic; removed when the run ends); --resume continues from them
+//   policies/<algo>-seed<N>.pggpm
+//                  each run's final actor as an nn::FrozenPolicy record, when it ends:
+//                  load it with FrozenPolicy::from_record on the target (float, no
+//                  allocation in act)
+//   episodes.csv   the finished runs' tidy CSV, one row per (algorithm, seed, episode)
+//                  (apps/common/tidy_csv.hpp)
 //   summary.json   per algorithm: episodes (and wall seconds) until the evaluation mean
 //                  first reaches --threshold, median and IQR over seeds, final evaluation
-//   policies/<algo>-seed<N>.pggpm
-//                  each run's final actor as an nn::FrozenPolicy record: load it with
-//                  FrozenPolicy::from_record on the target (float, no allocation in act)
 // then prints the summary table and draws the learning curves with
 // tools/plot_learning_curves.py through the project's .venv (or says how to).
+// Exit codes: 0 all runs finished; 2 bad flags or configuration; 3 some runs failed
+// (each is named with its cause; the others finish and are kept); 130 interrupted
+// (Ctrl-C: every run finishes its episode and checkpoints); 1 anything else.
 //
 // Each (algorithm, seed) run is a pure function of (configuration, seed): the CSV bytes
-// do not depend on --jobs, except the wall_seconds column (docs/sweeps.md).
+// do not depend on --jobs or on resumes, except the wall_seconds column (docs/sweeps.md).
 
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -35,15 +52,20 @@
 #include <utility>
 #include <vector>
 
+#include "app_main.hpp"
 #include "job_runner.hpp"
 #include "json_config.hpp"
 #include "progress.hpp"
+#include "settings.hpp"
+#include "run_directory.hpp"
 #include "seeds.hpp"
+#include "size_limits.hpp"
 #include "summary.hpp"
 #include "tidy_csv.hpp"
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
+#include "pggpm/io/binary.hpp"
 #include "pggpm/io/file.hpp"
 #include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/rl/presets.hpp"
@@ -57,145 +79,12 @@
 namespace {
 
 using pggpm::apps::ConfigBinder;
+using pggpm::apps::train_pendulum::Settings;
+using pggpm::apps::train_pendulum::bind_all;
 using pggpm::apps::EpisodeRow;
 using pggpm::envs::Pendulum;
 namespace rl = pggpm::rl;
 namespace gp = pggpm::gp;
-
-/// What one invocation runs. Defaults = the no-flag command: the paper's comparison.
-struct Settings {
-  std::string algo = "both";
-  /// 10 seeds, 30 episodes: the measurement, a few minutes on 2 cores with the
-  /// 128-128 networks of the preset.
-  std::string seeds = "0-9";
-  int episodes = 30;
-  double threshold = -200;  ///< "good control" (paper Fig. 3; facts.md §3)
-  rl::LoopConfig loop;  ///< set in the constructor
-  // Eigen vectors of the configuration, bound as lists and copied in by resolve().
-  std::vector<double> transition_length_scales, reward_length_scales;
-  std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
-
-  Settings() {
-    // The measured comparison settings (rl/presets.hpp): 128-128 networks, batch 64,
-    // tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from s'.
-    loop = rl::pendulum_comparison_config();
-    const auto to_std = [](const Eigen::VectorXd& v) {
-      std::vector<double> out(static_cast<std::size_t>(v.size()));
-      for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = v[i];
-      return out;
-    };
-    transition_length_scales = to_std(loop.model.transition.kernel.length_scales);
-    reward_length_scales = to_std(loop.model.reward.kernel.length_scales);
-  }
-
-  /// Copies the list-valued settings into the Eigen fields.
-  void resolve() {
-    const auto to_eigen = [](const std::vector<double>& v) {
-      Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-      for (std::size_t i = 0; i < v.size(); ++i) out[static_cast<Eigen::Index>(i)] = v[i];
-      return out;
-    };
-    loop.model.transition.kernel.length_scales = to_eigen(transition_length_scales);
-    loop.model.reward.kernel.length_scales = to_eigen(reward_length_scales);
-    loop.model.input_low = to_eigen(model_input_low);
-    loop.model.input_high = to_eigen(model_input_high);
-    loop.model.target_low = to_eigen(model_target_low);
-    loop.model.target_high = to_eigen(model_target_high);
-  }
-};
-
-void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPConfig& c, std::vector<double>& length_scales,
-             const std::string& what) {
-  b.bind(p + "signal_variance", c.kernel.signal_variance, what + " GP: kernel signal variance alpha");
-  b.bind(p + "length_scales", length_scales, what + " GP: kernel length-scales (1 = isotropic, or one per input)");
-  b.bind(p + "noise_variance", c.noise_variance, what + " GP: observation noise variance");
-  b.bind(p + "jitter", c.jitter, what + " GP: Cholesky jitter");
-  b.bind(p + "novelty_threshold", c.novelty_threshold, what + " GP: ALD novelty threshold");
-  b.bind(p + "budget", c.budget, what + " GP: maximum basis size");
-  b.bind_enum(p + "mode", c.mode, {{"robust", gp::UpdateMode::kRobust}, {"paper", gp::UpdateMode::kPaper}},
-              what + " GP: update representation");
-  b.bind_enum(p + "non_novel", c.non_novel,
-              {{"project", gp::NonNovelPolicy::kProject}, {"discard", gp::NonNovelPolicy::kDiscard}},
-              what + " GP: non-novel samples");
-  b.bind_enum(p + "budget_full", c.budget_full,
-              {{"stop", gp::BudgetPolicy::kStop}, {"replace", gp::BudgetPolicy::kReplace}},
-              what + " GP: when the basis is full");
-  b.bind(p + "projected_residual", c.projected_residual, what + " GP: FITC-like residual in projected updates");
-  b.bind(p + "drift_check_interval", c.drift_check_interval, what + " GP: drift check every this many adds (0 off)");
-  b.bind(p + "drift_tolerance", c.drift_tolerance, what + " GP: refactorise above this drift");
-}
-
-/// Every configuration field, under its own name.
-void bind_all(ConfigBinder& b, Settings& s) {
-  // The comparison.
-  b.bind("algo", s.algo, "pggpm, ddpg or both");
-  b.bind("seeds", s.seeds, "seed list: 7, 0-9, 1,3,5, 0-4,10");
-  b.bind("episodes", s.episodes, "training episodes per run");
-  b.bind("threshold", s.threshold, "good-control evaluation mean for the summary");
-  // DDPG (rl/ddpg.hpp).
-  rl::DDPGConfig& a = s.loop.agent;
-  b.bind("actor_hidden", a.actor_hidden, "actor hidden layer sizes");
-  b.bind("critic_hidden", a.critic_hidden, "critic hidden layer sizes");
-  b.bind("actor_learning_rate", a.actor_learning_rate, "actor Adam learning rate");
-  b.bind("critic_learning_rate", a.critic_learning_rate, "critic Adam learning rate");
-  b.bind("gamma", a.gamma, "discount");
-  b.bind("tau", a.tau, "soft target update rate");
-  b.bind("critic_weight_decay", a.critic_weight_decay, "critic L2 weight decay");
-  b.bind("actor_weight_decay", a.actor_weight_decay, "actor L2 weight decay");
-  b.bind("max_grad_norm", a.max_grad_norm, "gradient-norm clip (0 = off)");
-  b.bind("batch_size", a.batch_size, "minibatch size");
-  b.bind("final_layer_init", a.final_layer_init, "last-layer uniform init bound (<= 0: fan-in)");
-  // Training loop (rl/training_loop.hpp).
-  rl::TrainingConfig& t = s.loop.training;
-  b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");
-  b.bind("updates_per_step", t.updates_per_step, "agent updates per real step (DDPG; PGGPM before a model exists)");
-  b.bind("model_updates_per_step", t.model_updates_per_step, "agent updates per real step once a model exists (PGGPM)");
-  b.bind_enum("noise", t.noise,
-              {{"gaussian", rl::NoiseType::kGaussian}, {"ou", rl::NoiseType::kOrnsteinUhlenbeck},
-               {"none", rl::NoiseType::kNone}},
-              "exploration noise");
-  b.bind("noise_sigma", t.noise_sigma, "exploration noise sigma, fraction of the action half-range");
-  b.bind("ou_theta", t.ou_theta, "Ornstein-Uhlenbeck theta");
-  b.bind("ou_dt", t.ou_dt, "Ornstein-Uhlenbeck dt");
-  b.bind("replay_capacity", t.replay_capacity, "real replay capacity");
-  b.bind("eval_episodes", t.eval_episodes, "fixed evaluation starts after every episode");
-  b.bind("eval_seed_base", t.eval_seed_base, "first evaluation seed (>= 2^31)");
-  // Algorithm 2's model part (rl/gp_acceleration.hpp, rl/imaginary_rollout.hpp).
-  rl::GPAccelerationConfig& g = s.loop.acceleration;
-  b.bind("model_buffer_size", g.model_buffer_size, "|B|: real transitions per model fit");
-  b.bind("fit_at_episode_end", g.fit_at_episode_end, "fit at the end of the episode in which B filled");
-  b.bind_enum("fit_mode", g.fit_mode,
-              {{"incremental", rl::ModelFitMode::kIncremental}, {"rebuild", rl::ModelFitMode::kRebuild}},
-              "grow one model, or rebuild it from B at every fit");
-  b.bind("rollout_interval", g.rollout_interval, "N: real steps between rollout batches");
-  b.bind("rollout_batch", g.rollout_batch, "start states per rollout batch");
-  b.bind("start_from_next", g.start_from_next, "branch from s' instead of s");
-  b.bind("imaginary_fraction", g.imaginary_fraction, "fraction of every minibatch from R_gp");
-  b.bind("imaginary_capacity", g.imaginary_capacity, "R_gp capacity");
-  b.bind("horizon", g.rollout.horizon, "k: model steps per branch");
-  b.bind("rollout_noise_sigma", g.rollout.noise_sigma, "rollout exploration noise sigma (fraction of half-range)");
-  b.bind("sample_predictions", g.rollout.sample_predictions, "sample predictions instead of the mean");
-  b.bind("known_reward", g.rollout.known_reward, "environment's reward instead of the reward GP");
-  b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)");
-  b.bind("project", g.rollout.project, "project predictions onto valid observations");
-  // The GP model (gp/dynamics_model.hpp, gp/sparse_online_gp.hpp).
-  gp::DynamicsModelConfig& m = s.loop.model;
-  bind_gp(b, "transition_", m.transition, s.transition_length_scales, "transition");
-  bind_gp(b, "reward_", m.reward, s.reward_length_scales, "reward");
-  b.bind_enum("model_target", m.target,
-              {{"next_state", gp::TransitionTarget::kNextState}, {"delta", gp::TransitionTarget::kDelta}},
-              "transition GP target");
-  const std::vector<std::pair<std::string, gp::ScalingSource>> scalings = {
-      {"none", gp::ScalingSource::kNone}, {"bounds", gp::ScalingSource::kBounds}};
-  b.bind_enum("model_input_scaling", m.input_scaling, scalings, "GP input scaling");
-  b.bind("model_input_low", s.model_input_low, "input bounds for bounds scaling (S + A entries)");
-  b.bind("model_input_high", s.model_input_high, "input bounds for bounds scaling");
-  b.bind_enum("model_target_scaling", m.target_scaling, scalings, "GP target scaling");
-  b.bind("model_target_low", s.model_target_low, "target bounds for bounds scaling (S entries)");
-  b.bind("model_target_high", s.model_target_high, "target bounds for bounds scaling");
-  b.bind("model_reward_low", m.reward_low, "reward bounds for bounds scaling");
-  b.bind("model_reward_high", m.reward_high, "reward bounds for bounds scaling");
-}
 
 struct RunSpec {
   rl::Algorithm algorithm;
@@ -203,56 +92,189 @@ struct RunSpec {
 };
 
 std::string run_name(const RunSpec& r) { return std::string(rl::algorithm_name(r.algorithm)) + "/seed " + std::to_string(r.seed); }
-
-/// One run's output: its CSV rows and its final actor, frozen (a FrozenPolicy record).
-struct RunResult {
-  std::vector<EpisodeRow> rows;
-  std::string policy;
-};
-
-std::string policy_file(const RunSpec& r) {
-  return std::string(rl::algorithm_name(r.algorithm)) + "-seed" + std::to_string(r.seed) + ".pggpm";
+/// "<algo>-seed<N>": the run's file stem in policies/, runs/ and checkpoints/.
+std::string run_stem(const RunSpec& r) {
+  return std::string(rl::algorithm_name(r.algorithm)) + "-seed" + std::to_string(r.seed);
 }
 
-RunResult run_one(const Settings& s, const RunSpec& spec, pggpm::apps::ProgressPrinter& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+/// The files of a run directory (see the top of this file).
+const pggpm::apps::OutputLayout& output_layout() {
+  static const pggpm::apps::OutputLayout layout{
+      {"config.json", "episodes.csv", "summary.json", "learning_curves.png", "learning_curves.svg"},
+      {{"policies", {".pggpm"}}, {"runs", {".csv"}}, {"checkpoints", {".ckpt"}}}};
+  return layout;
+}
+
+/// How a run ended.
+enum class RunStatus { kDone, kFailed, kInterrupted };
+
+struct RunResult {
+  RunStatus status = RunStatus::kFailed;
+  std::vector<EpisodeRow> rows;  ///< every episode written to runs/<stem>.csv
+  std::string error;             ///< kFailed: the cause
+};
+
+/// Set by SIGINT: every run stops after its current episode and checkpoints.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+
+/// Fault injection for the resume tests (ctest): PGGPM_TEST_KILL_AFTER_CHECKPOINT=k
+/// SIGKILLs the process right after the k-th checkpoint it writes;
+/// PGGPM_TEST_SIGINT_AFTER_EPISODE=k raises SIGINT after the k-th episode it runs;
+/// PGGPM_TEST_FAIL_RUN=<algo>-seed<N> makes that run throw after its first episode.
+long long env_count(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::atoll(v) : 0;
+}
+std::atomic<long long> g_checkpoints_written{0}, g_episodes_run{0};
+
+struct RunContext {
+  const Settings& settings;
+  const pggpm::apps::RunDirectory& dir;
+  int checkpoint_every;
+  bool resume;
+  pggpm::apps::ProgressPrinter& progress;
+};
+
+constexpr char kCheckpointTag[5] = "TPCK";
+constexpr std::uint32_t kCheckpointVersion = 1;
+
+/// A checkpoint: the episodes done, the run's wall seconds so far and the loop's state.
+void write_checkpoint(const RunContext& c, const RunSpec& spec, const rl::TrainingLoop<Pendulum>& loop,
+                      double elapsed) {
+  pggpm::io::BinaryWriter w(kCheckpointTag, kCheckpointVersion);
+  w.pod(loop.episodes());
+  w.pod(elapsed);
+  w.record(loop.save());
+  pggpm::io::write_file_atomic(c.dir.file("checkpoints/" + run_stem(spec) + ".ckpt"), w.finish());
+  const long long n = g_checkpoints_written.fetch_add(1) + 1;
+  if (n == env_count("PGGPM_TEST_KILL_AFTER_CHECKPOINT")) ::raise(SIGKILL);
+}
+
+/// The first `episodes` rows of runs/<stem>.csv (written by an earlier process).
+std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, std::uint64_t episodes) {
+  const std::string text = pggpm::io::read_file(path, std::size_t{1} << 30);
+  const std::string header = pggpm::apps::tidy_csv_header();
+  if (text.compare(0, header.size(), header) != 0)
+    throw std::runtime_error("'" + path + "' does not start with the tidy CSV header");
+  std::vector<EpisodeRow> rows;
+  std::size_t at = header.size();
+  while (rows.size() < episodes) {
+    const std::size_t end = text.find('\n', at);
+    if (end == std::string::npos)
+      throw std::runtime_error("'" + path + "' has " + std::to_string(rows.size()) + " complete rows, the checkpoint " +
+                               std::to_string(episodes));
+    EpisodeRow r = pggpm::apps::parse_row(text.substr(at, end - at));
+    if (r.algorithm != rl::algorithm_name(spec.algorithm) || r.seed != spec.seed || r.episode != rows.size() + 1)
+      throw std::runtime_error("'" + path + "': row " + std::to_string(rows.size() + 1) + " is not " + run_name(spec) +
+                               " episode " + std::to_string(rows.size() + 1));
+    rows.push_back(std::move(r));
+    at = end + 1;
+  }
+  return rows;
+}
+
+EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double wall_seconds) {
+  EpisodeRow row;
+  row.algorithm = rl::algorithm_name(spec.algorithm);
+  row.seed = spec.seed;
+  row.episode = r.episode;
+  row.env_steps = r.env_steps;
+  row.imaginary_samples = r.imaginary_samples;
+  row.transition_basis = r.transition_basis;
+  row.reward_basis = r.reward_basis;
+  row.train_return = r.train_return;
+  row.eval_mean = r.evaluation.mean;
+  row.eval_std = r.evaluation.stddev;
+  row.critic_loss = r.critic_loss;
+  row.actor_loss = r.actor_loss;
+  row.updates = r.updates;
+  row.model_observation_mse = r.model_observation_mse;
+  row.model_reward_mse = r.model_reward_mse;
+  row.wall_seconds = wall_seconds;
+  return row;
+}
+
+/// One (algorithm, seed) run: streams its rows to runs/<stem>.csv as each episode ends,
+/// checkpoints every checkpoint_every episodes (and on SIGINT), writes
+/// policies/<stem>.pggpm when it ends. With resume, continues from its checkpoint (or
+/// is already done).
+RunResult run_one(const RunContext& c, const RunSpec& spec) {
+  const Settings& s = c.settings;
+  const std::string stem = run_stem(spec);
+  const std::string csv = c.dir.file("runs/" + stem + ".csv"), ckpt = c.dir.file("checkpoints/" + stem + ".ckpt"),
+                    policy_path = c.dir.file("policies/" + stem + ".pggpm");
+  const auto episodes = static_cast<std::uint64_t>(s.episodes);
+  RunResult result;
+  if (c.resume && pggpm::apps::path_exists(policy_path)) {  // finished before
+    result.rows = read_rows(csv, spec, episodes);
+    result.status = RunStatus::kDone;
+    c.progress.message(run_name(spec) + "  already done");
+    return result;
+  }
   rl::LoopConfig config = s.loop;
   config.algorithm = spec.algorithm;
   rl::TrainingLoop<Pendulum> loop(Pendulum(), Pendulum(), config, spec.seed);
-  std::vector<EpisodeRow> rows;
+  double elapsed_before = 0;
+  if (c.resume && pggpm::apps::path_exists(ckpt)) {
+    const std::string record = pggpm::io::read_file(ckpt);
+    pggpm::io::BinaryReader r(record, kCheckpointTag, kCheckpointVersion, "checkpoint");
+    const auto done = r.pod<std::uint64_t>();
+    elapsed_before = r.pod<double>();
+    const std::string_view state = r.record();
+    r.expect_end();
+    if (done > episodes || !(elapsed_before >= 0))
+      throw std::runtime_error("checkpoint '" + ckpt + "' is at episode " + std::to_string(done) + " of " +
+                               std::to_string(episodes));
+    loop.load(state);
+    result.rows = read_rows(csv, spec, done);
+    c.progress.message(run_name(spec) + "  resumed after episode " + std::to_string(done));
+  }
+  // The run's CSV holds exactly the rows of the state it continues from.
+  std::string text = pggpm::apps::tidy_csv_header();
+  for (const EpisodeRow& row : result.rows) text += pggpm::apps::format_row(row);
+  pggpm::io::write_file_atomic(csv, text);
+  pggpm::apps::LineAppender out(csv);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [&] {
+    return elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   pggpm::apps::ProgressState p;
   p.run = run_name(spec);
-  p.episodes = static_cast<std::uint64_t>(s.episodes);
-  for (int e = 0; e < s.episodes; ++e) {
+  p.episodes = episodes;
+  while (loop.episodes() < episodes) {
+    if (g_interrupted.load()) {
+      write_checkpoint(c, spec, loop, elapsed());
+      c.progress.finish(p.run, p.run + "  interrupted after episode " + std::to_string(loop.episodes()) +
+                                   " (checkpointed)");
+      result.status = RunStatus::kInterrupted;
+      return result;
+    }
     const rl::EpisodeRecord r = loop.run_episode();
-    EpisodeRow row;
-    row.algorithm = rl::algorithm_name(spec.algorithm);
-    row.seed = spec.seed;
-    row.episode = r.episode;
-    row.env_steps = r.env_steps;
-    row.imaginary_samples = r.imaginary_samples;
-    row.transition_basis = r.transition_basis;
-    row.reward_basis = r.reward_basis;
-    row.train_return = r.train_return;
-    row.eval_mean = r.evaluation.mean;
-    row.eval_std = r.evaluation.stddev;
-    row.critic_loss = r.critic_loss;
-    row.actor_loss = r.actor_loss;
-    row.updates = r.updates;
-    row.model_observation_mse = r.model_observation_mse;
-    row.model_reward_mse = r.model_reward_mse;
-    row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rows.push_back(row);
+    const EpisodeRow row = make_row(spec, r, elapsed());
+    out.append(pggpm::apps::format_row(row));
+    result.rows.push_back(row);
     p.episode = r.episode;
     p.train_return = r.train_return;
     p.eval_mean = r.evaluation.mean;
     p.basis = loop.acceleration() ? static_cast<long long>(r.transition_basis) : -1;
     p.elapsed_seconds = row.wall_seconds;
-    progress.update(p);
+    c.progress.update(p);
+    if (g_episodes_run.fetch_add(1) + 1 == env_count("PGGPM_TEST_SIGINT_AFTER_EPISODE")) ::raise(SIGINT);
+    if (const char* fail = std::getenv("PGGPM_TEST_FAIL_RUN"); fail && stem == fail)
+      throw std::runtime_error("failure injected by PGGPM_TEST_FAIL_RUN after episode " + std::to_string(r.episode));
+    if (c.checkpoint_every > 0 && loop.episodes() % static_cast<std::uint64_t>(c.checkpoint_every) == 0 &&
+        loop.episodes() < episodes && !g_interrupted.load())
+      write_checkpoint(c, spec, loop, row.wall_seconds);
   }
-  progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
   const pggpm::nn::FrozenPolicy policy(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
-  return {std::move(rows), policy.save()};
+  pggpm::io::write_file_atomic(policy_path, policy.save());
+  if (pggpm::apps::path_exists(ckpt) && ::unlink(ckpt.c_str()) != 0)
+    throw std::runtime_error("cannot remove '" + ckpt + "': " + std::strerror(errno));
+  c.progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
+  result.status = RunStatus::kDone;
+  return result;
 }
 
 /// Per-seed detail and the PGGPM/DDPG ratio under the summary table.
@@ -280,23 +302,6 @@ std::string summary_details(const pggpm::apps::Summary& summary) {
   return out;
 }
 
-bool is_directory(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-/// mkdir -p.
-void make_directories(const std::string& path) {
-  std::string partial;
-  for (std::size_t i = 0; i <= path.size(); ++i) {
-    if (i == path.size() || path[i] == '/') {
-      if (!partial.empty() && !is_directory(partial) && ::mkdir(partial.c_str(), 0777) != 0 && !is_directory(partial))
-        throw std::runtime_error("cannot create directory '" + partial + "'");
-    }
-    if (i < path.size()) partial += path[i];
-  }
-}
-
 /// Runs argv (no shell); returns the exit status, or -1 if it could not start.
 int run_program(const std::vector<std::string>& args) {
   std::vector<char*> argv;
@@ -320,15 +325,122 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-}  // namespace
+/// Bounds on every configured size and the memory they make the runs allocate, checked
+/// before anything is allocated (apps/common/size_limits.hpp).
+void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
+  constexpr double S = Pendulum::kObservationDim, A = Pendulum::kActionDim;
+  constexpr double f = sizeof(float), d = sizeof(double);
+  const rl::LoopConfig& c = s.loop;
+  const bool model = s.algo != "ddpg";
+  pggpm::apps::MemoryBudget m;
+  const double transition_bytes = (2 * S + A + 2) * f;  // s, a, r, s', terminated
+  m.check("replay_capacity", static_cast<double>(c.training.replay_capacity), 1e9,
+          static_cast<double>(c.training.replay_capacity) * transition_bytes, "the real replay buffer");
+  m.check("imaginary_capacity", static_cast<double>(c.acceleration.imaginary_capacity), 1e9,
+          model ? static_cast<double>(c.acceleration.imaginary_capacity) * transition_bytes : 0,
+          "the imaginary replay buffer");
+  // Networks: parameters of the net, its target, its gradient and two Adam moments.
+  const auto check_widths = [&](const char* field, const std::vector<int>& hidden, std::size_t max_layers,
+                                double inputs, double outputs) {
+    if (hidden.size() > max_layers)
+      throw std::invalid_argument(std::string(field) + " has " + std::to_string(hidden.size()) +
+                                  " layers, at most " + std::to_string(max_layers));
+    double parameters = 0, widths = 0, previous = inputs;
+    for (int h : hidden) {
+      m.check(field, h, pggpm::nn::FrozenPolicy::kMaxWidth, previous * h * f * 5, "one layer's weights");
+      parameters += (previous + 1) * h;
+      widths += h;
+      previous = h;
+    }
+    parameters += (previous + 1) * outputs;
+    m.check(field, 0, 0, parameters * f * 5, "the network, its target, gradient and optimiser state");
+    return widths;
+  };
+  // The actor is exported as an nn::FrozenPolicy: at most kMaxLayers layers.
+  const double actor_widths =
+      check_widths("actor_hidden", c.agent.actor_hidden, pggpm::nn::FrozenPolicy::kMaxLayers - 1, S, A);
+  const double critic_widths = check_widths("critic_hidden", c.agent.critic_hidden, 64, S + A, 1);
+  const double batch = c.agent.batch_size;
+  m.check("batch_size", batch, 1e6, batch * ((actor_widths + critic_widths) * 4 * 3 + 4 * transition_bytes) * f,
+          "the minibatch and the networks' activations");
+  if (model) {
+    // A GP of budget b keeps about three (b + 1)² matrices (covariance, factor, scratch).
+    const auto gp = [&](const char* field, Eigen::Index budget) {
+      const double b = static_cast<double>(budget) + 1;
+      m.check(field, static_cast<double>(budget), 100000, 3 * b * b * d, "its GP's matrices");
+    };
+    gp("transition_budget", c.model.transition.budget);
+    gp("reward_budget", c.model.reward.budget);
+    m.check("model_buffer_size", static_cast<double>(c.acceleration.model_buffer_size), 1e7,
+            static_cast<double>(c.acceleration.model_buffer_size) * (2 * S + A + 1) * d * 2,
+            "the model's transition buffer");
+    const double branches = c.acceleration.rollout_batch;
+    const double budget = static_cast<double>(std::max(c.model.transition.budget, c.model.reward.budget));
+    m.check("rollout_batch", branches, 1e7, branches * (budget + 8 * (S + A)) * d * 2,
+            "one rollout batch's predictions");
+    m.check("horizon", c.acceleration.rollout.horizon, 1e6, 0, "rollouts");
+  }
+  m.check("episodes", s.episodes, 1e8, s.episodes * 256.0, "the run's CSV rows");
+  m.check("eval_episodes", c.training.eval_episodes, 1e7, c.training.eval_episodes * d, "evaluation returns");
+  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), pggpm::apps::physical_memory_bytes());
+}
 
-int main(int argc, char** argv) {
+/// The first key whose value differs between two resolved configurations.
+std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now) {
+  for (auto it = now.begin(); it != now.end(); ++it)
+    if (!stored.contains(it.key()) || stored[it.key()] != it.value())
+      return "'" + it.key() + "' is " + (stored.contains(it.key()) ? stored[it.key()].dump() : "missing") +
+             " there, " + it.value().dump() + " now";
+  for (auto it = stored.begin(); it != stored.end(); ++it)
+    if (!now.contains(it.key())) return "'" + it.key() + "' is not a setting of this build";
+  return "the files differ";
+}
+
+/// Makes `dir` ready for this configuration: empty, a resumable run of the same
+/// configuration (--resume), or a previous run whose outputs --overwrite removes.
+void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& config_text, bool resume,
+                       bool overwrite) {
+  const auto& layout = output_layout();
+  if (!dir.entries().empty()) {
+    if (resume) {
+      if (!pggpm::apps::path_exists(dir.file("config.json")))
+        throw std::invalid_argument("--resume: '" + dir.path() + "' holds no config.json (not a train_pendulum run)");
+      const std::string stored = pggpm::io::read_file(dir.file("config.json"), std::size_t{1} << 20);
+      if (stored != config_text) {
+        nlohmann::json old;
+        try {
+          old = nlohmann::json::parse(stored);
+        } catch (const nlohmann::json::exception&) {
+          throw std::invalid_argument("--resume: '" + dir.file("config.json") + "' is not valid JSON");
+        }
+        throw std::invalid_argument("--resume: the run in '" + dir.path() +
+                                    "' has a different configuration: " +
+                                    first_difference(old, nlohmann::json::parse(config_text)));
+      }
+      const auto foreign = layout.foreign_entries(dir);
+      if (!foreign.empty())
+        throw std::invalid_argument("--resume: '" + dir.path() + "' holds '" + foreign.front() +
+                                    "', which is not an output of train_pendulum");
+    } else if (overwrite) {
+      layout.remove_outputs(dir);
+    } else {
+      throw std::invalid_argument("output directory '" + dir.path() +
+                                  "' is not empty: --resume continues the run in it, --overwrite replaces it");
+    }
+  }
+  if (!pggpm::apps::path_exists(dir.file("config.json")))
+    pggpm::io::write_file_atomic(dir.file("config.json"), config_text);
+  for (const auto& folder : layout.folders) pggpm::apps::make_directories(dir.file(folder.name));
+}
+
+int train(int argc, char** argv) {
   Settings s;
   ConfigBinder binder;
   bind_all(binder, s);
   std::string out = "out/pendulum";
   unsigned jobs = 0;
-  bool plot = true;
+  bool plot = true, resume = false, overwrite = false;
+  int checkpoint_every = 0;
   std::string config_path;
 
   CLI::App app{"PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1: learning curves over seeds.\n"
@@ -340,85 +452,133 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", jobs, "runs in parallel (0 = one per core)")->capture_default_str();
   app.add_option("--plot", plot, "draw the learning curves with tools/plot_learning_curves.py (true/false)")
       ->capture_default_str();
-  try {
-    // 1. the JSON file over the defaults, 2. the flags over the file.
-    if (const auto path = pggpm::apps::find_config_path(argc, argv)) binder.apply_json_file(*path);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "train_pendulum: %s\n", e.what());
-    return 2;
-  }
+  app.add_option("--checkpoint_every", checkpoint_every,
+                 "write each run's full state to checkpoints/ every N episodes (0: only on Ctrl-C)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--resume", resume, "continue the run in --out (same configuration) from its checkpoints");
+  app.add_flag("--overwrite", overwrite, "remove the previous run's outputs in --out first");
+  // 1. the JSON file over the defaults, 2. the flags over the file.
+  if (const auto path = pggpm::apps::find_config_path(argc, argv)) binder.apply_json_file(*path);
   binder.add_cli_options(app);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<RunSpec> runs;
   try {
     if (s.algo != "pggpm" && s.algo != "ddpg" && s.algo != "both")
-      throw std::invalid_argument("algo must be pggpm, ddpg or both (got '" + s.algo + "')");
+      throw std::invalid_argument("algo must be pggpm, ddpg or both (got '" + pggpm::apps::detail::excerpt(s.algo) +
+                                  "')");
     if (s.episodes < 1) throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
+    if (out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
+    if (resume && overwrite) throw std::invalid_argument("--resume and --overwrite exclude each other");
     s.resolve();
+    // The model part is checked whatever --algo says: config.json must be a valid
+    // configuration for either algorithm.
     rl::LoopConfig check = s.loop;
-    check.algorithm = s.algo == "ddpg" ? rl::Algorithm::kDDPG : rl::Algorithm::kPGGPM;
+    check.algorithm = rl::Algorithm::kPGGPM;
     check.validate();
-    if (check.algorithm == rl::Algorithm::kPGGPM) {  // the model's own checks, before any run starts
-      gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
-      rl::GPDynamicsAdapter<Pendulum::kObservationDim, Pendulum::kActionDim> adapter(std::move(probe));
-    }
-    const auto seeds = pggpm::apps::parse_seeds(s.seeds);
+    const auto seeds = pggpm::apps::parse_seeds(s.seeds, 100000);
     for (rl::Algorithm a : {rl::Algorithm::kPGGPM, rl::Algorithm::kDDPG})
       if (s.algo == "both" || s.algo == rl::algorithm_name(a))
         for (std::uint64_t seed : seeds) runs.push_back({a, seed});
+    if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
+    check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
+    gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
+    rl::GPDynamicsAdapter<Pendulum::kObservationDim, Pendulum::kActionDim> adapter(std::move(probe));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());
-    return 2;
+    return pggpm::apps::kExitBadInput;
   }
 
-  try {
-    make_directories(out);
-    const nlohmann::json config_json = binder.to_json();
-    pggpm::io::write_file_atomic(out + "/config.json", config_json.dump(2) + "\n");
-    if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
-    pggpm::apps::ProgressPrinter progress(stderr);
-    progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs (" + s.algo + ", seeds " + s.seeds +
-                     ", " + std::to_string(s.episodes) + " episodes) on " + std::to_string(jobs) + " threads -> " +
-                     out);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto results = pggpm::apps::run_jobs<RunResult>(runs.size(), jobs,
-                                                          [&](std::size_t i) { return run_one(s, runs[i], progress); });
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<EpisodeRow> rows;
-    for (const auto& r : results) rows.insert(rows.end(), r.rows.begin(), r.rows.end());
-    pggpm::apps::write_tidy_csv(out + "/episodes.csv", rows);
-    make_directories(out + "/policies");
-    for (std::size_t i = 0; i < runs.size(); ++i)
-      pggpm::io::write_file_atomic(out + "/policies/" + policy_file(runs[i]), results[i].policy);
-    const pggpm::apps::Summary summary = pggpm::apps::summarize(rows, s.threshold);
-    nlohmann::json sj = pggpm::apps::summary_json(summary);
-    sj["total_wall_seconds"] = total;
-    sj["jobs"] = jobs;
-    pggpm::io::write_file_atomic(out + "/summary.json", sj.dump(2) + "\n");
-    std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary).c_str());
-    std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
+  const pggpm::apps::RunDirectory dir(out);
+  const std::string config_text = binder.to_json().dump(2) + "\n";
+  prepare_directory(dir, config_text, resume, overwrite);
 
-    const std::string source = PGGPM_SOURCE_DIR;
-    const std::string script = source + "/tools/plot_learning_curves.py", python = source + "/.venv/bin/python";
-    const std::vector<std::string> plot_args = {python, script, out + "/episodes.csv", "--out",
-                                                out + "/learning_curves", "--threshold",
-                                                pggpm::apps::format_number(s.threshold)};
-    if (plot) {
-      if (!source.empty() && ::access(python.c_str(), X_OK) == 0 && ::access(script.c_str(), R_OK) == 0) {
-        const int rc = run_program(plot_args);
-        if (rc == 0) std::printf("learning curves: %s/learning_curves.png and .svg\n", out.c_str());
-        else std::fprintf(stderr, "train_pendulum: the plot script failed (exit %d); the data are written\n", rc);
-      } else {
-        std::string cmd;
-        for (std::size_t i = 1; i < plot_args.size(); ++i) cmd += (i > 1 ? " " : "") + shell_quote(plot_args[i]);
-        std::printf("to draw the learning curves (needs numpy and matplotlib, see tools/requirements.txt):\n  python3 %s\n",
-                    cmd.c_str());
-      }
+  struct sigaction sa {};
+  sa.sa_handler = on_sigint;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+
+  pggpm::apps::ProgressPrinter progress(stderr);
+  progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs (" + s.algo + ", seeds " +
+                   pggpm::apps::detail::excerpt(s.seeds) + ", " + std::to_string(s.episodes) + " episodes) on " +
+                   std::to_string(jobs) + " threads -> " + out);
+  const RunContext context{s, dir, checkpoint_every, resume, progress};
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto results = pggpm::apps::run_jobs<RunResult>(runs.size(), jobs, [&](std::size_t i) {
+    RunResult r;
+    if (g_interrupted.load()) {
+      r.status = RunStatus::kInterrupted;  // not started: --resume starts it
+      return r;
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "train_pendulum: %s\n", e.what());
-    return 1;
+    try {
+      return run_one(context, runs[i]);
+    } catch (const std::bad_alloc&) {
+      r.error = "out of memory";
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    progress.finish(run_name(runs[i]), run_name(runs[i]) + "  FAILED: " + r.error);
+    return r;
+  });
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::vector<EpisodeRow> rows;
+  std::vector<std::string> failed;
+  bool interrupted = false;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (results[i].status == RunStatus::kDone)
+      rows.insert(rows.end(), results[i].rows.begin(), results[i].rows.end());
+    else if (results[i].status == RunStatus::kFailed)
+      failed.push_back(run_name(runs[i]) + ": " + results[i].error);
+    else
+      interrupted = true;
+  }
+  for (const std::string& f : failed) std::fprintf(stderr, "train_pendulum: run %s\n", f.c_str());
+  if (interrupted) {
+    std::fprintf(stderr, "train_pendulum: interrupted; the runs are checkpointed: continue with --resume --out %s\n",
+                 out.c_str());
+    return 130;
+  }
+  if (rows.empty()) {
+    std::fprintf(stderr, "train_pendulum: every run failed\n");
+    return 3;
+  }
+
+  // The finished runs' merged results (sorted rows: independent of --jobs and of resumes).
+  pggpm::apps::write_tidy_csv(dir.file("episodes.csv"), rows);
+  const pggpm::apps::Summary summary = pggpm::apps::summarize(rows, s.threshold);
+  nlohmann::json sj = pggpm::apps::summary_json(summary);
+  sj["total_wall_seconds"] = total;
+  sj["jobs"] = jobs;
+  pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
+  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary).c_str());
+  std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
+
+  const std::string source = PGGPM_SOURCE_DIR;
+  const std::string script = source + "/tools/plot_learning_curves.py", python = source + "/.venv/bin/python";
+  const std::vector<std::string> plot_args = {python, script, out + "/episodes.csv", "--out", out + "/learning_curves",
+                                              "--threshold", pggpm::apps::format_number(s.threshold)};
+  if (plot) {
+    if (!source.empty() && ::access(python.c_str(), X_OK) == 0 && ::access(script.c_str(), R_OK) == 0) {
+      const int rc = run_program(plot_args);
+      if (rc == 0) std::printf("learning curves: %s/learning_curves.png and .svg\n", out.c_str());
+      else std::fprintf(stderr, "train_pendulum: the plot script failed (exit %d); the data are written\n", rc);
+    } else {
+      std::string cmd;
+      for (std::size_t i = 1; i < plot_args.size(); ++i) cmd += (i > 1 ? " " : "") + shell_quote(plot_args[i]);
+      std::printf("to draw the learning curves (needs numpy and matplotlib, see tools/requirements.txt):\n  python3 %s\n",
+                  cmd.c_str());
+    }
+  }
+  if (!failed.empty()) {
+    std::fprintf(stderr, "train_pendulum: %zu of %zu runs failed; the results of the others are in %s/\n",
+                 failed.size(), runs.size(), out.c_str());
+    return 3;
   }
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return pggpm::apps::run_main("train_pendulum", argc, argv, train); }

@@ -83,6 +83,33 @@ TEST(ConfigBinder, ErrorsNameTheKey) {
   EXPECT_NE(error_of(R"({"horizon": )").find("not valid JSON"), std::string::npos);
 }
 
+TEST(ConfigBinder, DuplicateKeysAndOverflowingNumbersAreRefusedByName) {
+  EXPECT_EQ(error_of(R"({"horizon": 3, "fraction": 0.5, "horizon": 4})"), "config: key 'horizon' appears twice");
+  const std::string overflow = error_of(R"({"horizon": 3, "bound": 1e999})");
+  EXPECT_EQ(overflow.rfind("config: key 'bound': ", 0), 0u) << overflow;
+  EXPECT_NE(overflow.find("overflow"), std::string::npos) << overflow;
+}
+
+TEST(ConfigBinder, FilesAreReadWithinASizeLimit) {
+  Bound b;
+  try {
+    b.binder.apply_json_file("/dev/zero");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "config file '/dev/zero' is larger than " + std::to_string(ConfigBinder::kMaxFileBytes) + " bytes");
+  }
+  const std::string path = ::testing::TempDir() + "pggpm_json_config_dup.json";
+  std::ofstream(path) << R"({"mode": "a", "mode": "b"})";
+  try {
+    b.binder.apply_json_file(path);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "config file '" + path + "': key 'mode' appears twice");
+  }
+  std::remove(path.c_str());
+}
+
 TEST(ConfigBinder, FlagsOverrideTheFileAndResolvedConfigRoundTrips) {
   const std::string path = ::testing::TempDir() + "pggpm_json_config_test.json";
   {

@@ -17,6 +17,30 @@ TEST(Seeds, ListsRangesAndMixtures) {
   EXPECT_EQ(parse_seeds("18446744073709551615"), V({18446744073709551615ull}));
 }
 
+TEST(Seeds, ALongListIsParsedAndADuplicateAtItsEndFound) {
+  // 100000 seeds: a hash set per seed (the former pairwise scan took ~5e9 comparisons).
+  const V all = parse_seeds("0-99999", 100000);
+  ASSERT_EQ(all.size(), 100000u);
+  EXPECT_EQ(all.back(), 99999u);
+  try {
+    parse_seeds("0-99998,5", 100000);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("seed 5 appears twice"), std::string::npos);
+  }
+}
+
+TEST(Seeds, AHugeBadListIsNotEchoedWhole) {
+  const std::string huge = std::string(100000, '1') + "x";
+  try {
+    parse_seeds(huge);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_LT(std::string(e.what()).size(), 400u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(100001 characters)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Seeds, ErrorsNameTheProblem) {
   auto message = [](const char* s) {
     try {

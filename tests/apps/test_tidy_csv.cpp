@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -42,6 +44,28 @@ TEST(TidyCSV, FixedHeaderSortedRowsExactNumbers) {
   // %.17g round-trips.
   const std::size_t p = lines[1].find("-0.3");
   EXPECT_EQ(std::stod(lines[1].substr(p, lines[1].find(',', p) - p)), -1.0 / 3.0);
+}
+
+TEST(TidyCSV, ParseRowReadsBackTheExactValues) {
+  EpisodeRow r = row("pggpm", 18446744073709551615ull, 7, -1.0 / 3.0);
+  r.transition_basis = -1;
+  r.train_return = 1e-300;
+  r.critic_loss = std::numeric_limits<double>::infinity();
+  r.actor_loss = -std::numeric_limits<double>::infinity();
+  r.wall_seconds = 0.1 + 0.2;
+  std::string line = format_row(r);
+  line.pop_back();  // the newline
+  const EpisodeRow back = parse_row(line);
+  EXPECT_EQ(format_row(back), format_row(r));
+  EXPECT_EQ(back.seed, r.seed);
+  EXPECT_EQ(back.eval_mean, r.eval_mean);
+  EXPECT_EQ(back.wall_seconds, r.wall_seconds);
+  EXPECT_TRUE(std::isnan(back.eval_std));
+  EXPECT_THROW(parse_row("pggpm,1,2"), std::invalid_argument);
+  EXPECT_THROW(parse_row(line.substr(0, line.size() - 1) + "x"), std::invalid_argument);
+  std::string bad_seed = line;
+  bad_seed.replace(bad_seed.find(','), 1, ",-");
+  EXPECT_THROW(parse_row(bad_seed), std::invalid_argument);
 }
 
 TEST(TidyCSV, OrderOfRowsDoesNotMatter) {

@@ -1,0 +1,84 @@
+#pragma once
+// Size checks before anything is allocated. Each configured size gets an upper bound
+// and an estimate of the memory it makes a run allocate; check() refuses a size above
+// its bound, and check_total() a configuration whose estimated total (per run × runs at
+// the same time) exceeds the machine's memory. Every message names the field and the
+// memory it would need, e.g.
+//   replay_capacity 100000000000 is above its limit 1000000000 (it would need 3.6 TB for
+//   the real replay buffer)
+// Errors are std::invalid_argument.
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pggpm::apps {
+
+/// "12.3 GB" (decimal units).
+inline std::string format_bytes(double bytes) {
+  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (bytes >= 1000 && u < 6) {
+    bytes /= 1000;
+    ++u;
+  }
+  char b[64];
+  if (u == 0) std::snprintf(b, sizeof(b), "%.0f %s", bytes, units[u]);
+  else std::snprintf(b, sizeof(b), "%.1f %s", bytes, units[u]);
+  return b;
+}
+
+/// Physical memory of this machine (0 if unknown).
+inline double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+class MemoryBudget {
+ public:
+  /// `value` of `field` must be in [0, max]; it makes one run allocate `bytes` for `what`.
+  void check(const std::string& field, double value, double max, double bytes, const std::string& what) {
+    if (!(value <= max)) {
+      char b[64];
+      std::snprintf(b, sizeof(b), "%.17g", max);
+      char v[64];
+      std::snprintf(v, sizeof(v), "%.17g", value);
+      throw std::invalid_argument(field + " " + v + " is above its limit " + b + " (it would need " +
+                                  format_bytes(bytes) + " for " + what + ")");
+    }
+    items_.push_back({field, bytes, what});
+    per_run_ += bytes;
+  }
+
+  double per_run_bytes() const { return per_run_; }
+
+  /// Refuses `concurrent` runs at once if they would need more than `limit` bytes.
+  void check_total(double concurrent, double limit) const {
+    const double total = per_run_ * concurrent;
+    if (limit > 0 && total > limit) {
+      const Item* largest = nullptr;
+      for (const Item& i : items_)
+        if (!largest || i.bytes > largest->bytes) largest = &i;
+      throw std::invalid_argument("the configuration would need about " + format_bytes(total) + " (" +
+                                  format_bytes(per_run_) + " per run, " + std::to_string(static_cast<long long>(concurrent)) +
+                                  " runs at a time), more than this machine's " + format_bytes(limit) +
+                                  "; the largest part is " + largest->field + " (" + format_bytes(largest->bytes) +
+                                  " for " + largest->what + ")");
+    }
+  }
+
+ private:
+  struct Item {
+    std::string field;
+    double bytes;
+    std::string what;
+  };
+  std::vector<Item> items_;
+  double per_run_ = 0;
+};
+
+}  // namespace pggpm::apps
