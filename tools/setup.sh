@@ -2,6 +2,7 @@
 # Installs what pggpm needs on a Debian 12 machine (only what is missing).
 #   tools/setup.sh            C++ toolchain and libraries (build + tests)
 #   tools/setup.sh --python   also a virtualenv in .venv with tools/requirements.txt (plots)
+#   tools/setup.sh --fuzz     also clang 14 and its libFuzzer runtime (tools/fuzz.sh)
 # As root it runs apt-get itself; otherwise it prints the exact command to run and stops.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,10 +10,12 @@ cd "$(dirname "$0")/.."
 packages=(g++ cmake ninja-build pkg-config libeigen3-dev libbox2d-dev googletest libgtest-dev
           libbenchmark-dev libcli11-dev nlohmann-json3-dev)
 want_python=0
-if [[ "${1:-}" == "--python" ]]; then
-  want_python=1
-  packages+=(python3 python3-venv python3-pip)
-fi
+for arg in "$@"; do
+  case "$arg" in
+    --python) want_python=1; packages+=(python3 python3-venv python3-pip) ;;
+    --fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;  # tools/fuzz.sh
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,27 @@
+// train_pendulum's JSON config (every field of the real binder) on arbitrary text.
+#include <stdexcept>
+
+#include "fuzz_common.hpp"
+#include "settings.hpp"
+
+using pggpm::apps::train_pendulum::Settings;
+using pggpm::apps::train_pendulum::bind_all;
+
+std::string seed() {
+  Settings s;
+  pggpm::apps::ConfigBinder b;
+  bind_all(b, s);
+  return b.to_json().dump(2);
+}
+
+void consume(std::string_view data) {
+  Settings s;
+  pggpm::apps::ConfigBinder b;
+  bind_all(b, s);
+  try {
+    b.apply_json_text(std::string(data));
+    s.resolve();
+    (void)b.to_json().dump();
+  } catch (const std::invalid_argument&) {
+  }
+}

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The libFuzzer targets in fuzz/ (every record loader and the JSON config) under
+# AddressSanitizer + UndefinedBehaviorSanitizer, with clang 14:
+#   tools/fuzz.sh [SECONDS_PER_TARGET]     default 15: six targets, about 1.5 min (CI)
+# Builds each fuzz/fuzz_*.cpp into build/fuzz/, starts its corpus from a valid input
+# (the target writes it when PGGPM_FUZZ_SEED_DIR is set), fuzzes it for the given time
+# and prints one line per target: executions, corpus size, verdict. A crash, a leak, a
+# sanitizer report, an allocation above 1 GB or a loader throwing anything but its
+# documented error fails the script (the reproducer is left in build/fuzz/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-15}
+bash tools/setup.sh --fuzz
+out=build/fuzz
+mkdir -p "$out"
+flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+       -Iinclude -Iapps/common -Iapps/train_pendulum -isystem /usr/include/eigen3)
+status=0
+for src in fuzz/fuzz_*.cpp; do
+  name=$(basename "$src" .cpp)
+  if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include apps/common apps/train_pendulum fuzz -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
+    echo "fuzz: building $name"
+    clang++-14 "${flags[@]}" "$src" -o "$out/$name"
+  fi
+done
+printf "%-26s %12s %8s  %s\n" target executions corpus verdict
+for src in fuzz/fuzz_*.cpp; do
+  name=$(basename "$src" .cpp)
+  corpus="$out/corpus/$name"
+  mkdir -p "$corpus"
+  PGGPM_FUZZ_SEED_DIR="$corpus" "$out/$name" -runs=0 "$corpus" >/dev/null 2>&1 || true
+  log="$out/$name.log"
+  verdict=ok
+  if ! "$out/$name" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2560 -malloc_limit_mb=1024 \
+       -timeout=20 -artifact_prefix="$out/$name-" "$corpus" >"$log" 2>&1; then
+    verdict="FAILED (see $log)"
+    status=1
+  fi
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  printf "%-26s %12s %8s  %s\n" "$name" "$execs" "$(ls "$corpus" | wc -l)" "$verdict"
+  [[ $verdict == ok ]] || grep -m1 -E "ERROR|runtime error|terminate|deadly signal" "$log" || true
+done
+exit $status
