@@ -204,6 +204,30 @@ TEST(BadRecord, ARunOfAnotherSeedIsRefused) {
   }
 }
 
+TEST(BadRecord, ARunWhoseLastPartIsBadLeavesTheLoopAsItWas) {
+  // The Ornstein-Uhlenbeck noise record nested in a valid run record gets a bad checksum
+  // (the outer checksum is rewritten): the agent and the replay buffer before it load.
+  std::string r = sources()[5].record;
+  const std::string inner = std::string(io::kMagic, sizeof(io::kMagic)) + "OUNO";
+  const std::size_t at = r.find(inner);
+  ASSERT_NE(at, std::string::npos);
+  std::uint64_t payload = 0;
+  std::memcpy(&payload, r.data() + at + 16, 8);
+  r[at + io::kHeaderSize + payload + 7] ^= 1;
+  rl::TrainingLoop<envs::Pendulum> loop(envs::Pendulum(), envs::Pendulum(), small_agent(), short_training(), 3);
+  const std::string before = loop.save();
+  try {
+    loop.load(rechecksummed(r));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Ornstein-Uhlenbeck noise: checksum mismatch"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(loop.save(), before);
+  loop.load(sources()[5].record);  // and the loop still loads a good record
+  EXPECT_EQ(loop.save(), sources()[5].record);
+}
+
 // Values that enter as finite doubles but cannot be stored as floats.
 TEST(BadValue, AReplayBufferRefusesAValueItsScalarCannotHold) {
   rl::ReplayBuffer<float> b(3, 1, 4);
@@ -222,6 +246,20 @@ TEST(BadValue, AReplayBufferRefusesAValueItsScalarCannotHold) {
   rl::ReplayBuffer<double> d(3, 1, 4);  // a double buffer holds 1e39
   d.add(Eigen::Vector3d(1e39, 0, 0), Eigen::Matrix<double, 1, 1>(0), 0.0, Eigen::Vector3d::Zero(), false);
   EXPECT_EQ(d.size(), 1);
+}
+
+TEST(BadValue, AReplayCapacityTooLargeToAllocateIsAnError) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer aborts on a failed allocation instead of returning null";
+#endif
+  try {
+    rl::ReplayBuffer<float> b(3, 1, std::int64_t{1} << 50);  // 36 PB
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ReplayBuffer: cannot allocate 1125899906842624 transitions"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(BadValue, ADivergingAgentStopsAtTheUpdateThatDiverged) {

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <string>
 
 #include "pggpm/core/assert.hpp"
@@ -59,11 +60,21 @@ class ReplayBuffer {
                  static_cast<long long>(observation_dim), static_cast<long long>(action_dim));
     PGGPM_ENSURE(capacity >= 1, "ReplayBuffer: capacity must be at least 1 (got %lld)",
                  static_cast<long long>(capacity));
-    observations_ = Matrix::Zero(observation_dim, capacity);
-    actions_ = Matrix::Zero(action_dim, capacity);
-    rewards_ = Row::Zero(capacity);
-    next_observations_ = Matrix::Zero(observation_dim, capacity);
-    terminated_ = Row::Zero(capacity);
+#if PGGPM_HAS_EXCEPTIONS
+    try {
+#endif
+      observations_ = Matrix::Zero(observation_dim, capacity);
+      actions_ = Matrix::Zero(action_dim, capacity);
+      rewards_ = Row::Zero(capacity);
+      next_observations_ = Matrix::Zero(observation_dim, capacity);
+      terminated_ = Row::Zero(capacity);
+#if PGGPM_HAS_EXCEPTIONS
+    } catch (const std::bad_alloc&) {  // a capacity this machine cannot hold: bad input, named
+      PGGPM_ENSURE(false, "ReplayBuffer: cannot allocate %lld transitions (%.3g GB)", static_cast<long long>(capacity),
+                   static_cast<double>(capacity) * static_cast<double>(2 * observation_dim + action_dim + 2) *
+                       static_cast<double>(sizeof(Scalar)) / 1e9);
+    }
+#endif
   }
 
   Index observation_dim() const { return observation_dim_; }

@@ -350,13 +350,23 @@ class TrainingLoop {
     const auto gaussian_record = r.record(), ou_record = r.record();
     const auto acceleration_record = acceleration_ ? r.record() : std::string_view{};
     r.expect_end();
-    agent_.load(agent_record);
+    // Every part is loaded into a fresh object first and the loop takes them only once all
+    // loaded: a bad record leaves the loop as it was. The model part goes last (its own
+    // load() validates everything but the model before it changes anything).
+    Pcg64 scratch;  // the fresh agent's initial weights are replaced by the record's
+    Agent agent(S, low_, high_, loop_config_.agent, scratch);
+    agent.load(agent_record);
     ReplayBuffer<Scalar> replay(S, A, replay_.capacity());
     if (has_replay) replay.load(replay_record);
-    replay_ = std::move(replay);
-    gaussian_.load(gaussian_record);
-    ou_.load(ou_record);
+    GaussianNoise gaussian = gaussian_;
+    gaussian.load(gaussian_record);
+    OrnsteinUhlenbeckNoise ou = ou_;
+    ou.load(ou_record);
     if (acceleration_) acceleration_->load(acceleration_record);
+    agent_ = std::move(agent);
+    replay_ = std::move(replay);
+    gaussian_ = std::move(gaussian);
+    ou_ = std::move(ou);
     episodes_ = episodes;
     env_steps_ = steps;
     init_rng_ = init;
