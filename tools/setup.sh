@@ -6,8 +6,24 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(g++ cmake ninja-build pkg-config libeigen3-dev libbox2d-dev googletest libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev)
+# One package a line, so that additions merge cleanly.
+packages=(
+  g++
+  cmake
+  ninja-build
+  pkg-config
+  libeigen3-dev
+  libbox2d-dev
+  googletest
+  libgtest-dev
+  libbenchmark-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  clang-14            # .ci/run: the Clang build and ThreadSanitizer
+  libclang-rt-14-dev  # Clang's sanitizer and libFuzzer runtimes
+  clang-format-14     # tools/format.sh
+  clang-tidy-14       # tools/tidy.sh
+)
 want_python=0
 if [[ "${1:-}" == "--python" ]]; then
   want_python=1
