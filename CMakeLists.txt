@@ -67,6 +67,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(pggpm_build_flags INTERFACE
       -Wno-maybe-uninitialized -Wno-uninitialized -Wno-array-bounds)
   endif()
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # googletest's TYPED_TEST_SUITE(name, types) leaves its variadic argument empty.
+    target_compile_options(pggpm_build_flags INTERFACE -Wno-gnu-zero-variadic-macro-arguments)
+  endif()
   if(PGGPM_WERROR)
     target_compile_options(pggpm_build_flags INTERFACE -Werror)
   endif()
