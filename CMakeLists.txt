@@ -54,8 +54,14 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endif()
 endif()
 
-# Compiled parts (the Box2D LunarLander environment) will live in src/ as their own
-# target, pggpm::box2d_envs, linking box2d; the core stays header-only.
+# The compiled part (src/): pggpm::box2d_envs, the Box2D environments, built when Box2D
+# 2.4 is found; the core stays header-only and never links Box2D.
+find_package(box2d 2.4 CONFIG QUIET)
+option(PGGPM_BUILD_BOX2D "Build pggpm::box2d_envs (the Box2D environments, src/)" ${box2d_FOUND})
+if(PGGPM_BUILD_BOX2D)
+  find_package(box2d 2.4 CONFIG REQUIRED)
+  add_subdirectory(src)
+endif()
 
 if(PGGPM_BUILD_TESTS)
   enable_testing()

@@ -35,7 +35,7 @@ add_test(NAME consumer.find_package
     --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_BINARY_DIR}/consumer/find_package
     ${_consumer_generator_args}
     --build-options -DCMAKE_PREFIX_PATH=${_consumer_prefix} -DPGGPM_CONSUMER_MODE=find_package
-                    -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                    -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DPGGPM_CONSUMER_BOX2D=${PGGPM_BUILD_BOX2D}
     --test-command pggpm_consumer)
 set_tests_properties(consumer.find_package PROPERTIES FIXTURES_REQUIRED pggpm_installed)
 
@@ -44,5 +44,5 @@ add_test(NAME consumer.add_subdirectory
     --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_BINARY_DIR}/consumer/add_subdirectory
     ${_consumer_generator_args}
     --build-options -DPGGPM_CONSUMER_MODE=add_subdirectory -DPGGPM_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                    -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                    -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DPGGPM_CONSUMER_BOX2D=${PGGPM_BUILD_BOX2D}
     --test-command pggpm_consumer)
