@@ -2,3 +2,11 @@ pggpm_add_test(test_envs_gym_seeding test_gym_seeding.cpp)
 pggpm_add_test(test_envs_pendulum test_pendulum.cpp)
 pggpm_add_test(test_envs_pendulum_replay test_pendulum_replay.cpp)
 pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)
+
+# The Box2D environments (pggpm::box2d_envs), when built.
+if(TARGET pggpm::box2d_envs)
+  pggpm_add_test(test_envs_lunar_lander test_lunar_lander.cpp)
+  pggpm_add_test(test_envs_lunar_lander_reference test_lunar_lander_reference.cpp)
+  target_link_libraries(test_envs_lunar_lander PRIVATE pggpm::box2d_envs)
+  target_link_libraries(test_envs_lunar_lander_reference PRIVATE pggpm::box2d_envs)
+endif()
