@@ -1,0 +1,72 @@
+// LunarLander step and reset times, with a reference measured in the same binary so the
+// figures can be quoted as ratios on a noisy machine:
+//   BM_LunarLanderStep/random     one step with uniform random actions (gymnasium's usual
+//                                 speed measurement), mostly free flight; resets untimed;
+//   BM_LunarLanderStep/heuristic  one step under gymnasium's heuristic controller, which
+//                                 lands (legs and terrain in contact for the last third);
+//   BM_LunarLanderReset           one seeded reset (a new Box2D world, terrain, lander, legs
+//                                 and reset's own physics step);
+//   BM_Reference_Memcpy64KiB      copying 64 KiB (about what a Box2D world's allocators hold).
+// Run: build/<dir>/bench/bench_lunar_lander --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "pggpm/core/rng.hpp"
+#include "pggpm/envs/lunar_lander.hpp"
+
+namespace {
+
+using pggpm::envs::LunarLander;
+
+void BM_LunarLanderStep(benchmark::State& state, bool heuristic) {
+  LunarLander env;
+  LunarLander::Observation obs = env.reset(0);
+  pggpm::Pcg64 actions(1);
+  std::uint64_t seed = 0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    const LunarLander::Action a = heuristic ? LunarLander::heuristic(obs)
+                                            : LunarLander::Action(actions.uniform(-1, 1), actions.uniform(-1, 1));
+    const LunarLander::Result r = env.step(a);
+    benchmark::DoNotOptimize(r);
+    obs = r.observation;
+    ++steps;
+    if (r.done()) {
+      state.PauseTiming();
+      obs = env.reset(++seed);
+      state.ResumeTiming();
+    }
+  }
+  state.SetItemsProcessed(steps);
+  state.counters["episodes"] = static_cast<double>(seed);
+}
+BENCHMARK_CAPTURE(BM_LunarLanderStep, random, false);
+BENCHMARK_CAPTURE(BM_LunarLanderStep, heuristic, true);
+
+void BM_LunarLanderReset(benchmark::State& state) {
+  LunarLander env;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    LunarLander::Observation obs = env.reset(seed++);
+    benchmark::DoNotOptimize(obs);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_LunarLanderReset);
+
+void BM_Reference_Memcpy64KiB(benchmark::State& state) {
+  std::vector<char> from(64 * 1024, 1), to(64 * 1024);
+  for (auto _ : state) {
+    std::memcpy(to.data(), from.data(), from.size());
+    benchmark::DoNotOptimize(to.data());
+    benchmark::ClobberMemory();
+    from[0] = static_cast<char>(from[0] + 1);
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(from.size()));
+}
+BENCHMARK(BM_Reference_Memcpy64KiB);
+
+}  // namespace
