@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // LunarLander step and reset times, with a reference measured in the same binary so the
 // figures can be quoted as ratios on a noisy machine:
 //   BM_LunarLanderStep/random     one step with uniform random actions (gymnasium's usual
@@ -28,8 +29,8 @@ void BM_LunarLanderStep(benchmark::State& state, bool heuristic) {
   std::uint64_t seed = 0;
   std::int64_t steps = 0;
   for (auto _ : state) {
-    const LunarLander::Action a = heuristic ? LunarLander::heuristic(obs)
-                                            : LunarLander::Action(actions.uniform(-1, 1), actions.uniform(-1, 1));
+    const LunarLander::Action a =
+        heuristic ? LunarLander::heuristic(obs) : LunarLander::Action(actions.uniform(-1, 1), actions.uniform(-1, 1));
     const LunarLander::Result r = env.step(a);
     benchmark::DoNotOptimize(r);
     obs = r.observation;

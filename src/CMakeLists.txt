@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The compiled part of pggpm: the Box2D environments, one static library that links
 # Box2D 2.4 (Debian's libbox2d-dev). The header-only core (pggpm::pggpm) never needs it.
 add_library(pggpm_box2d_envs envs/lunar_lander.cpp)

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Records the fixtures that pggpm's C++ LunarLander (continuous) is tested against.
 
 Reference: gymnasium 1.4.0 ``LunarLander(continuous=True)`` on the ``box2d`` 2.3.10

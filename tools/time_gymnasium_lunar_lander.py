@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Times gymnasium 1.4.0 LunarLander(continuous=True) on box2d 2.3.10, for comparison with
 build/<dir>/bench/bench_lunar_lander run at the same time (the machine is noisy: compare
 figures taken together; both are CPU times, which a loaded machine inflates less than

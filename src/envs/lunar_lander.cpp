@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gymnasium 1.4.0 LunarLander(continuous=True) on Box2D 2.4.1: see
 // include/pggpm/envs/lunar_lander.hpp for what is ported and how it differs.
 //
@@ -317,8 +318,8 @@ void LunarLander::load(io::BinaryReader& r) {
   PGGPM_ENSURE(gravity == gravity_, "%s: saved LunarLander has gravity %g, this environment has %g", r.what(), gravity,
                gravity_);
   PGGPM_ENSURE(steps >= 0 && static_cast<std::uint64_t>(steps) == count && count <= 0x7fffffffu,
-               "%s: corrupt LunarLander step count (%lld steps, %llu actions)", r.what(),
-               static_cast<long long>(steps), static_cast<unsigned long long>(count));
+               "%s: corrupt LunarLander step count (%lld steps, %llu actions)", r.what(), static_cast<long long>(steps),
+               static_cast<unsigned long long>(count));
   PGGPM_ENSURE(has_state || count == 0, "%s: corrupt LunarLander record (actions without an episode)", r.what());
 
   LunarLander replay(gravity_);

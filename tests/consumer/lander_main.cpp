@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A downstream program using the Box2D environments (pggpm::box2d_envs): gymnasium's
 // heuristic lands the lander from reset(0). Exits non-zero if anything is off.
 #include <pggpm/envs/lunar_lander.hpp>

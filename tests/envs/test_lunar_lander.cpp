@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // LunarLander unit tests: the contract, each reward piece, the termination rules and
 // their order, the observation scaling, seeding, bad actions, clipping, checkpoints and
 // rebuilding the world. Expected values follow gymnasium's lunar_lander.py formulas
@@ -123,8 +124,8 @@ TEST(LunarLander, ResetTakesTheFirstStepSoTheFirstRewardIsAShapingDifference) {
 }
 
 TEST(LunarLander, EngineCostsAreChargedAsGymnasiumDoes) {
-  const Action actions[] = {act(0, 0),     act(-1, 0.5),  act(1e-4, 0),  act(0.5, -0.75), act(1, 1),
-                            act(2.0, -3),  act(0.3, 0.6), act(-0.2, -1), act(0.9, 0.51),  act(0, -0.5)};
+  const Action actions[] = {act(0, 0),    act(-1, 0.5),  act(1e-4, 0),  act(0.5, -0.75), act(1, 1),
+                            act(2.0, -3), act(0.3, 0.6), act(-0.2, -1), act(0.9, 0.51),  act(0, -0.5)};
   for (const Action& a : actions) {
     LunarLander env;
     env.reset(11);
@@ -260,8 +261,10 @@ TEST(LunarLander, StepBeforeResetIsRejected) {
 TEST(LunarLander, OutOfRangeActionsAreClippedAsGymnasiumDoes) {
   // Pairs that gymnasium treats identically: clip to [−1, 1]; main off for a0 ≤ 0; side
   // off for |a1| ≤ 0.5.
-  const std::pair<Action, Action> same[] = {{act(5, -7), act(1, -1)}, {act(-3, 0), act(0, 0)},
-                                            {act(0, 0.5), act(0, 0)}, {act(0, -0.5), act(-1, 0.2)},
+  const std::pair<Action, Action> same[] = {{act(5, -7), act(1, -1)},
+                                            {act(-3, 0), act(0, 0)},
+                                            {act(0, 0.5), act(0, 0)},
+                                            {act(0, -0.5), act(-1, 0.2)},
                                             {act(1e9, 1e9), act(1, 1)}};
   for (const auto& [a, b] : same) {
     LunarLander x, y;

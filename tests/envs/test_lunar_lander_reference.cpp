@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // LunarLander against gymnasium 1.4.0 on Box2D 2.3.10, recorded by
 // tools/record_lunar_lander_fixtures.py into data/reference/ (see its README):
 //   - seeding: the reset's draws (12 terrain heights, the initial force, the first
@@ -40,12 +41,11 @@ constexpr double kTight = 1e-4;
 constexpr double kResetAngularVelocity = 5e-4;
 constexpr double kFreeFlight = 0.05;
 
-
 TEST(LunarLanderReference, SeedsGiveGymnasiumsTerrainForceAndDispersionsExactly) {
   const CsvTable t("lunar_lander_resets.csv");
   ASSERT_EQ(t.size(), 200u);
   LunarLander env;
-  double worst_obs = 0.0;
+  double worst_obs = 0.0, worst_angular_velocity = 0.0;
   for (std::size_t row = 0; row < t.size(); ++row) {
     const std::uint64_t seed = t.u64(row, "seed");
     const std::string where = "seed " + std::to_string(seed);
@@ -59,11 +59,13 @@ TEST(LunarLanderReference, SeedsGiveGymnasiumsTerrainForceAndDispersionsExactly)
       EXPECT_EQ(static_cast<float>(env.terrain_heights()[i]), t.f32(row, col("terrain_y", i))) << where << " y" << i;
     for (int i = 0; i < 8; ++i) {
       const double diff = std::abs(obs(i) - t.f32(row, col("obs", i)));
-      worst_obs = std::max(worst_obs, diff);
+      double& worst = i == 5 ? worst_angular_velocity : worst_obs;
+      worst = std::max(worst, diff);
       EXPECT_LE(diff, i == 5 ? kResetAngularVelocity : kTight) << where << " obs" << i;
     }
   }
-  std::printf("reset observations, seeds 0-199: largest difference from gymnasium %.3g\n", worst_obs);
+  std::printf("reset observations, seeds 0-199: largest difference from gymnasium %.3g (obs5), %.3g (others)\n",
+              worst_angular_velocity, worst_obs);
 }
 
 struct Episode {
@@ -149,6 +151,7 @@ TEST(LunarLanderReference, HeuristicGivesGymnasiumsActionsOnGymnasiumsObservatio
     ++checked;
   }
   EXPECT_GT(checked, 900u);
+  std::printf("heuristic actions compared: %zu\n", checked);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -165,12 +168,12 @@ void print_distribution(const char* name, const std::vector<double>& r, const st
   double ss = 0.0;
   for (double x : r) ss += (x - mean) * (x - mean);
   const auto good = std::count_if(r.begin(), r.end(), [](double x) { return x >= 200.0; });
-  std::printf("%-10s mean %7.2f std %6.2f | min %7.1f p5 %6.1f p25 %6.1f median %6.1f p75 %6.1f p95 %6.1f max %6.1f"
-              " | >= 200: %ld/%zu | mean length %.1f\n",
-              name, mean, std::sqrt(ss / n), percentile(r, 0.0), percentile(r, 0.05), percentile(r, 0.25),
-              percentile(r, 0.5), percentile(r, 0.75), percentile(r, 0.95), percentile(r, 1.0),
-              static_cast<long>(good), r.size(),
-              std::accumulate(lengths.begin(), lengths.end(), 0.0) / static_cast<double>(lengths.size()));
+  std::printf(
+      "%-10s mean %7.2f std %6.2f | min %7.1f p5 %6.1f p25 %6.1f median %6.1f p75 %6.1f p95 %6.1f max %6.1f"
+      " | >= 200: %ld/%zu | mean length %.1f\n",
+      name, mean, std::sqrt(ss / n), percentile(r, 0.0), percentile(r, 0.05), percentile(r, 0.25), percentile(r, 0.5),
+      percentile(r, 0.75), percentile(r, 0.95), percentile(r, 1.0), static_cast<long>(good), r.size(),
+      std::accumulate(lengths.begin(), lengths.end(), 0.0) / static_cast<double>(lengths.size()));
 }
 
 TEST(LunarLanderReference, HeuristicControllerScoresLikeGymnasiumOverSeeds0To99) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // gymnasium 1.4.0 `LunarLander(continuous=True)` (`make("LunarLander-v3", continuous=True)`,
 // i.e. LunarLanderContinuous-v3 with its 1000-step TimeLimit) on Box2D 2.4.1. It follows
@@ -40,10 +41,13 @@
 // for seeds 0–199: data/reference/lunar_lander_resets.csv).
 //
 // Fidelity. gymnasium 1.4.0 runs on Box2D 2.3 (the `box2d` 2.3.10 wheel); this port runs on
-// Box2D 2.4.1, whose solver differs (two-sided edges, predictive joint limits). Before the
-// first contact (free flight under the initial force and the engines) the observations
-// follow gymnasium's to about 1e-5; after a contact they agree statistically, not step by
-// step (data/reference/README.md has the measured divergence and the heuristic's returns).
+// Box2D 2.4.1, whose revolute joints enforce their limits differently (predictive, not
+// stateful). The legs start 0.35 rad outside their limits, so reset's step already gives
+// an angular velocity up to 2.4e-4 (observation units) away from gymnasium's; until a leg
+// next meets its limit (about step 15) every observation stays within 1e-4 (2.4e-5
+// measured), then the free flight drifts smoothly (at most 0.03 before the first contact
+// in the recorded episodes) and after a contact the runs agree statistically: gymnasium's
+// heuristic scores the same over seeds 0-99 (data/reference/README.md has the figures).
 //
 // Not ported: wind and turbulence (gymnasium's enable_wind, off by default; their draws use
 // NumPy's `integers`, which pggpm::Pcg64 does not reproduce), rendering and particles
@@ -94,10 +98,10 @@ struct LunarLanderBodies {
   double vx = 0.0, vy = 0.0;  ///< lander linear velocity
   double angle = 0.0;         ///< lander angle (rad)
   double angular_velocity = 0.0;
-  bool awake = false;                       ///< Box2D has not put the lander to sleep
-  bool game_over = false;                   ///< the lander body has touched the ground
-  std::array<bool, 2> leg_contact{};        ///< left (gymnasium's legs[0]) and right leg touching
-  std::array<double, 2> leg_angle{};        ///< leg body angles (rad)
+  bool awake = false;                 ///< Box2D has not put the lander to sleep
+  bool game_over = false;             ///< the lander body has touched the ground
+  std::array<bool, 2> leg_contact{};  ///< left (gymnasium's legs[0]) and right leg touching
+  std::array<double, 2> leg_angle{};  ///< leg body angles (rad)
 };
 
 namespace detail {
