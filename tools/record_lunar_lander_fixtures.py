@@ -122,15 +122,23 @@ def body_state(env: LunarLander) -> list[str]:
     ]
 
 
-def record_resets() -> str:
+def new_table(comments: list[str], columns: list[str]) -> io.StringIO:
+    """A CSV text buffer holding the '#' comment lines and the header line."""
     out = io.StringIO()
-    out.write("# gymnasium 1.4.0 LunarLander(continuous=True), box2d 2.3.10: env.reset(seed=seed).\n")
-    out.write("# draw_h0..h11: the 12 terrain heights U(0, H/2) as drawn; force_x, force_y: U(-1000, 1000);\n")
-    out.write("# disp0, disp1: the first step's U(-1, 1) draws (before /30); terrain_y0..10: the edge\n")
-    out.write("# vertex heights Box2D holds (float32); obs0..7: the reset observation (float32).\n")
-    cols = (["seed"] + [f"draw_h{i}" for i in range(12)] + ["force_x", "force_y", "disp0", "disp1"]
-            + [f"terrain_y{i}" for i in range(11)] + [f"obs{i}" for i in range(8)])
-    out.write(",".join(cols) + "\n")
+    for line in comments:
+        out.write(f"# {line}\n")
+    out.write(",".join(columns) + "\n")
+    return out
+
+
+def record_resets() -> str:
+    out = new_table(
+        ["gymnasium 1.4.0 LunarLander(continuous=True), box2d 2.3.10: env.reset(seed=seed).",
+         "draw_h0..h11: the 12 terrain heights U(0, H/2) as drawn; force_x, force_y: U(-1000, 1000);",
+         "disp0, disp1: the first step's U(-1, 1) draws (before /30); terrain_y0..10: the edge",
+         "vertex heights Box2D holds (float32); obs0..7: the reset observation (float32)."],
+        ["seed"] + [f"draw_h{i}" for i in range(12)] + ["force_x", "force_y", "disp0", "disp1"]
+        + [f"terrain_y{i}" for i in range(11)] + [f"obs{i}" for i in range(8)])
     env = make_recorded()
     for seed in RESET_SEEDS:
         lander = env.unwrapped
@@ -144,17 +152,16 @@ def record_resets() -> str:
 
 
 def record_trajectories() -> str:
-    out = io.StringIO()
-    out.write("# gymnasium 1.4.0 LunarLander(continuous=True) + TimeLimit(1000), box2d 2.3.10.\n")
-    out.write("# One row per reset (step 0, action and reward nan) and per env.step(action). policy random:\n")
-    out.write("# U(-1, 1)^2 actions from np.random.default_rng(10000 + seed), rounded to float32;\n")
-    out.write("# heuristic: gymnasium's heuristic(env, obs). obs0..7 float32; reward float64; then the\n")
-    out.write("# lander after the step: position, velocity, angle, angular velocity (Box2D floats),\n")
-    out.write("# awake, game_over, the legs' ground_contact.\n")
-    cols = (["policy", "seed", "step", "a0", "a1"] + [f"obs{i}" for i in range(8)]
-            + ["reward", "terminated", "truncated", "x", "y", "vx", "vy", "angle", "omega",
-               "awake", "game_over", "contact_left", "contact_right"])
-    out.write(",".join(cols) + "\n")
+    out = new_table(
+        ["gymnasium 1.4.0 LunarLander(continuous=True) + TimeLimit(1000), box2d 2.3.10.",
+         "One row per reset (step 0, action and reward nan) and per env.step(action). policy random:",
+         "U(-1, 1)^2 actions from np.random.default_rng(10000 + seed), rounded to float32;",
+         "heuristic: gymnasium's heuristic(env, obs). obs0..7 float32; reward float64; then the",
+         "lander after the step: position, velocity, angle, angular velocity (Box2D floats),",
+         "awake, game_over, the legs' ground_contact."],
+        ["policy", "seed", "step", "a0", "a1"] + [f"obs{i}" for i in range(8)]
+        + ["reward", "terminated", "truncated", "x", "y", "vx", "vy", "angle", "omega",
+           "awake", "game_over", "contact_left", "contact_right"])
     env = make_recorded()
     for policy in ("random", "heuristic"):
         for seed in TRAJECTORY_SEEDS:
@@ -180,11 +187,11 @@ def record_trajectories() -> str:
 
 
 def record_heuristic() -> str:
-    out = io.StringIO()
-    out.write("# gymnasium 1.4.0 make('LunarLander-v3', continuous=True), box2d 2.3.10: gymnasium's\n")
-    out.write("# heuristic(env, obs) from env.reset(seed=seed) to termination or truncation.\n")
-    out.write("# return: the sum of the rewards (float64); final_reward: the last one.\n")
-    out.write("seed,return,length,terminated,truncated,final_reward\n")
+    out = new_table(
+        ["gymnasium 1.4.0 make('LunarLander-v3', continuous=True), box2d 2.3.10: gymnasium's",
+         "heuristic(env, obs) from env.reset(seed=seed) to termination or truncation.",
+         "return: the sum of the rewards (float64); final_reward: the last one."],
+        ["seed", "return", "length", "terminated", "truncated", "final_reward"])
     env = gym.make("LunarLander-v3", continuous=True)
     for seed in HEURISTIC_SEEDS:
         obs, _ = env.reset(seed=seed)

@@ -41,6 +41,18 @@ constexpr double kLanderPoly[6][2] = {{-14, +17}, {-17, 0}, {-17, -10}, {+17, -1
 
 b2Vec2 vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cast<float>(y)); }
 
+/// A body fixture that collides with the ground only (category `category`, mask 0x001).
+b2FixtureDef body_fixture(const b2Shape* shape, float density, float friction, uint16 category) {
+  b2FixtureDef fd;
+  fd.shape = shape;
+  fd.density = density;
+  fd.friction = friction;
+  fd.restitution = 0.0f;
+  fd.filter.categoryBits = category;
+  fd.filter.maskBits = 0x001;
+  return fd;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -147,13 +159,7 @@ void LunarLander::build_world() {
   for (int k = 0; k < 6; ++k) poly[k] = vec(kLanderPoly[k][0] / kScale, kLanderPoly[k][1] / kScale);
   b2PolygonShape lander_shape;
   lander_shape.Set(poly, 6);
-  b2FixtureDef lander_fixture;
-  lander_fixture.shape = &lander_shape;
-  lander_fixture.density = 5.0f;
-  lander_fixture.friction = 0.1f;
-  lander_fixture.filter.categoryBits = 0x0010;
-  lander_fixture.filter.maskBits = 0x001;
-  lander_fixture.restitution = 0.0f;
+  const b2FixtureDef lander_fixture = body_fixture(&lander_shape, 5.0f, 0.1f, 0x0010);
   w.lander->CreateFixture(&lander_fixture);
 
   const double fx = rng_.uniform(-kInitialRandom, kInitialRandom);
@@ -170,12 +176,7 @@ void LunarLander::build_world() {
     b2Body* leg = world.CreateBody(&leg_def);
     b2PolygonShape box;
     box.SetAsBox(static_cast<float>(kLegW / kScale), static_cast<float>(kLegH / kScale));
-    b2FixtureDef leg_fixture;
-    leg_fixture.shape = &box;
-    leg_fixture.density = 1.0f;
-    leg_fixture.restitution = 0.0f;
-    leg_fixture.filter.categoryBits = 0x0020;
-    leg_fixture.filter.maskBits = 0x001;
+    const b2FixtureDef leg_fixture = body_fixture(&box, 1.0f, 0.2f, 0x0020);  // friction: Box2D's default
     leg->CreateFixture(&leg_fixture);
     w.legs[k] = leg;
 

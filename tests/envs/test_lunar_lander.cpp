@@ -54,6 +54,17 @@ void expect_same(const LunarLander::Result& a, const LunarLander::Result& b, con
   EXPECT_EQ(a.truncated, b.truncated) << where;
 }
 
+/// Steps both environments with the heuristic's actions (computed from `a`) until the
+/// episode ends or `steps` pass, expecting identical results.
+void expect_lockstep(LunarLander& a, LunarLander& b, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    const Action u = LunarLander::heuristic(a.observation());
+    const auto ra = a.step(u), rb = b.step(u);
+    expect_same(ra, rb, "step " + std::to_string(k));
+    if (ra.done()) break;
+  }
+}
+
 /// Runs gymnasium's heuristic on a copy of the observation shifted by `offset` (a
 /// controller that aims elsewhere) until the episode ends or `max_steps` pass.
 LunarLander::Result fly(LunarLander& env, Observation obs, const Observation& offset, int max_steps) {
@@ -286,12 +297,7 @@ TEST(LunarLander, SameSeedSameEpisodeAndAResetRebuildsTheWorld) {
   for (int k = 0; k < 300; ++k) b.step(act(k % 2 ? 1.0 : -1.0, 0.8));
   const Observation oa = a.reset(4), ob = b.reset(4);
   EXPECT_EQ(oa, ob);
-  for (int k = 0; k < 400; ++k) {
-    const Action u = LunarLander::heuristic(a.observation());
-    const auto ra = a.step(u), rb = b.step(u);
-    expect_same(ra, rb, "step " + std::to_string(k));
-    if (ra.done()) break;
-  }
+  expect_lockstep(a, b, 400);
 }
 
 TEST(LunarLander, UnseededResetsContinueTheStreamAndTheFirstOneIsSeedZero) {
@@ -339,12 +345,7 @@ TEST(LunarLander, SaveLoadContinuesBitForBit) {
   EXPECT_EQ(b.elapsed_steps(), a.elapsed_steps());
   EXPECT_EQ(b.rng(), a.rng());
   EXPECT_EQ(b.observation(), a.observation());
-  for (int k = 0; k < 300; ++k) {
-    const Action u = LunarLander::heuristic(a.observation());
-    const auto ra = a.step(u), rb = b.step(u);
-    expect_same(ra, rb, "step " + std::to_string(k));
-    if (ra.done()) break;
-  }
+  expect_lockstep(a, b, 300);
 }
 
 TEST(LunarLander, LoadRejectsAMismatchedOrCorruptRecordAndKeepsItsState) {

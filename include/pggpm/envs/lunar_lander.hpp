@@ -61,10 +61,11 @@
 // model). `shaping(state)` and `engine_cost(action)` are public for whoever wants to
 // compose a reward from predicted next observations.
 //
-// Allocation. reset() builds a Box2D world and allocates; step() allocates nothing in
-// pggpm's code, but Box2D allocates from its block allocator when new contacts appear
-// (first contacts of an episode). The action history kept for save/load is reserved for
-// kMaxEpisodeSteps actions and grows only when an episode is stepped past its time limit.
+// Allocation. reset() builds a Box2D world and allocates (11 mallocs); step() allocates
+// nothing in pggpm's code, but Box2D's block allocator takes a chunk when the first
+// contact of an episode appears (one malloc per episode, counted over 20 heuristic
+// landings). The action history kept for save/load is reserved for kMaxEpisodeSteps
+// actions and grows only when an episode is stepped past its time limit.
 //
 // Checkpoints. save() writes the generator state before the episode's reset, the actions
 // since it and the current generator; load() rebuilds the world by replaying them, which
