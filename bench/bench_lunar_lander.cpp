@@ -4,11 +4,15 @@
 //   BM_LunarLanderStep/random     one step with uniform random actions (gymnasium's usual
 //                                 speed measurement), mostly free flight; resets untimed;
 //   BM_LunarLanderStep/heuristic  one step under gymnasium's heuristic controller, which
-//                                 lands (legs and terrain in contact for the last third);
+//                                 lands (first contact near step 140 of about 225);
 //   BM_LunarLanderReset           one seeded reset (a new Box2D world, terrain, lander, legs
 //                                 and reset's own physics step);
-//   BM_Reference_Memcpy64KiB      copying 64 KiB (about what a Box2D world's allocators hold).
+//   BM_Reference_Memcpy64KiB      copying 64 KiB (a plain memory-bandwidth reference).
 // Run: build/<dir>/bench/bench_lunar_lander --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// gymnasium's figures for the same three things, taken at the same time (both in CPU time):
+//   .venv/bin/python tools/time_gymnasium_lunar_lander.py
+// perf: 80 % of a step is Box2D's b2RevoluteJoint::SolveVelocityConstraints (180 velocity
+// iterations over the two leg joints, which gymnasium prescribes).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
