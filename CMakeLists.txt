@@ -67,6 +67,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(pggpm_build_flags INTERFACE
       -Wno-maybe-uninitialized -Wno-uninitialized -Wno-array-bounds)
   endif()
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # googletest's TYPED_TEST_SUITE(name, types) leaves its variadic argument empty.
+    target_compile_options(pggpm_build_flags INTERFACE -Wno-gnu-zero-variadic-macro-arguments)
+  endif()
   if(PGGPM_WERROR)
     target_compile_options(pggpm_build_flags INTERFACE -Werror)
   endif()
@@ -75,8 +79,14 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   endif()
 endif()
 
-# Compiled parts (the Box2D LunarLander environment) will live in src/ as their own
-# target, pggpm::box2d_envs, linking box2d; the core stays header-only.
+# The compiled part (src/): pggpm::box2d_envs, the Box2D environments, built when Box2D
+# 2.4 is found; the core stays header-only and never links Box2D.
+find_package(box2d 2.4 CONFIG QUIET)
+option(PGGPM_BUILD_BOX2D "Build pggpm::box2d_envs (the Box2D environments, src/)" ${box2d_FOUND})
+if(PGGPM_BUILD_BOX2D)
+  find_package(box2d 2.4 CONFIG REQUIRED)
+  add_subdirectory(src)
+endif()
 
 if(PGGPM_BUILD_TESTS)
   enable_testing()
