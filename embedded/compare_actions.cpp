@@ -69,8 +69,9 @@ int main(int argc, char** argv) {
                                 std::fabs(static_cast<double>(policy.action_scale(i))) * terms);
           }
           const auto a = policy.hidden_activation();
-          z[static_cast<std::size_t>(i)] =
-              last || a == pggpm::nn::Activation::kIdentity ? sum : a == pggpm::nn::Activation::kReLU ? std::max(sum, 0.0) : std::tanh(sum);
+          z[static_cast<std::size_t>(i)] = last || a == pggpm::nn::Activation::kIdentity ? sum
+                                           : a == pggpm::nn::Activation::kReLU           ? std::max(sum, 0.0)
+                                                                                         : std::tanh(sum);
         }
         x = z;
       }
@@ -104,9 +105,10 @@ int main(int argc, char** argv) {
       if (!(rel <= worst)) worst = rel;
       if (!(diff <= worst_abs)) worst_abs = diff;
     }
-    std::printf("pggpm_compare_actions: %zu actions, %zu not bit-identical, largest relative difference %.3g, "
-                "absolute %.3g (tolerance %.3g), %zu missing or repeated, %zu outside\n",
-                count, differ, worst, worst_abs, tolerance, missing, bad);
+    std::printf(
+        "pggpm_compare_actions: %zu actions, %zu not bit-identical, largest relative difference %.3g, "
+        "absolute %.3g (tolerance %.3g), %zu missing or repeated, %zu outside\n",
+        count, differ, worst, worst_abs, tolerance, missing, bad);
     return missing == 0 && bad == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pggpm_compare_actions: %s\n", e.what());

@@ -10,8 +10,9 @@
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::fprintf(stderr, "usage: pggpm_export_c <policy.pggpm> <name> <out.h>\n"
-                         "  writes the policy as one C99 header: <name>_parameters, <name>_act\n");
+    std::fprintf(stderr,
+                 "usage: pggpm_export_c <policy.pggpm> <name> <out.h>\n"
+                 "  writes the policy as one C99 header: <name>_parameters, <name>_act\n");
     return 2;
   }
   try {

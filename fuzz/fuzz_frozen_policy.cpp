@@ -4,7 +4,7 @@
 
 #include "fuzz_common.hpp"
 #include "pggpm/core/rng.hpp"
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 #include "pggpm/rl/ddpg.hpp"
 
 std::string seed() {
@@ -14,7 +14,7 @@ std::string seed() {
   pggpm::Pcg64 rng(pggpm::SeedSequence(1, {}));
   const Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -2), high = Eigen::VectorXd::Constant(1, 2);
   pggpm::rl::DDPG<float> agent(3, low, high, c, rng);
-  return pggpm::nn::FrozenPolicy(agent.actor(), low, high).save();
+  return pggpm::nn::save_policy(pggpm::nn::freeze(agent.actor(), low, high));
 }
 
 void consume(std::string_view data) {

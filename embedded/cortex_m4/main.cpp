@@ -17,13 +17,14 @@
 // The recorded observations, as little-endian float32 triples, in flash.
 extern "C" const float pggpm_observations[];
 extern "C" const float pggpm_observations_end[];
-__asm__(".section .recorded,\"a\"\n\t.balign 4\n\t.global pggpm_observations\npggpm_observations:\n\t.incbin \"" PGGPM_OBSERVATIONS_FILE
-        "\"\n\t.global pggpm_observations_end\npggpm_observations_end:\n\t.text\n");
+__asm__(
+    ".section .recorded,\"a\"\n\t.balign 4\n\t.global pggpm_observations\npggpm_observations:\n\t.incbin "
+    "\"" PGGPM_OBSERVATIONS_FILE "\"\n\t.global pggpm_observations_end\npggpm_observations_end:\n\t.text\n");
 
 namespace firmware {
 std::uint32_t stack_used();
 int run();
-}
+}  // namespace firmware
 
 namespace {
 
@@ -59,19 +60,32 @@ std::uint32_t bits(float v) {
 
 int firmware::run() {
   PolicyStatus status = PolicyStatus::kOk;
-  auto policy = FrozenPolicy::from_parameters(
-      pendulum_policy_sizes, kLayers, static_cast<Activation>(PENDULUM_POLICY_HIDDEN_ACTIVATION),
-      static_cast<Activation>(PENDULUM_POLICY_OUTPUT_ACTIVATION), pendulum_policy_parameters,
-      PENDULUM_POLICY_PARAMETER_COUNT, g_workspace, kWorkspace, &status);
+  auto policy = FrozenPolicy::from_parameters(pendulum_policy_sizes, kLayers,
+                                              static_cast<Activation>(PENDULUM_POLICY_HIDDEN_ACTIVATION),
+                                              static_cast<Activation>(PENDULUM_POLICY_OUTPUT_ACTIVATION),
+                                              pendulum_policy_parameters, PENDULUM_POLICY_PARAMETER_COUNT, g_workspace,
+                                              kWorkspace, &status);
   if (!policy) {
     firmware::Line().str("policy refused: ").str(pggpm::nn::policy_status_name(status)).print();
     return 1;
   }
   const int obs_dim = policy->observation_dim();
   const auto count = static_cast<std::uint32_t>((pggpm_observations_end - pggpm_observations) / obs_dim);
-  firmware::Line().str("pggpm cortex-m4: policy ").dec(policy->size(0)).str("-").dec(policy->size(1)).str("-")
-      .dec(policy->size(2)).str("-").dec(policy->size(kLayers - 1)).str(", ").dec(static_cast<std::uint32_t>(PENDULUM_POLICY_PARAMETER_COUNT))
-      .str(" parameter floats in flash, ").dec(static_cast<std::uint32_t>(kWorkspace)).str(" workspace floats in RAM, ").dec(count)
+  firmware::Line()
+      .str("pggpm cortex-m4: policy ")
+      .dec(policy->size(0))
+      .str("-")
+      .dec(policy->size(1))
+      .str("-")
+      .dec(policy->size(2))
+      .str("-")
+      .dec(policy->size(kLayers - 1))
+      .str(", ")
+      .dec(static_cast<std::uint32_t>(PENDULUM_POLICY_PARAMETER_COUNT))
+      .str(" parameter floats in flash, ")
+      .dec(static_cast<std::uint32_t>(kWorkspace))
+      .str(" workspace floats in RAM, ")
+      .dec(count)
       .str(" observations")
       .print();
 
@@ -104,8 +118,13 @@ int firmware::run() {
     firmware::Line().str("a ").dec(k).str(" ").hex(b, 8).print();
   }
   firmware::Line().str("checksum ").hex(checksum, 16).str(" over ").dec(count).str(" actions").print();
-  firmware::Line().str("instructions per inference: ").dec(ticks * kInstructionsPerTick / count)
-      .str(" (qemu -icount shift=0, SysTick ticks x ").dec(kInstructionsPerTick).str(", loop included)").print();
+  firmware::Line()
+      .str("instructions per inference: ")
+      .dec(ticks * kInstructionsPerTick / count)
+      .str(" (qemu -icount shift=0, SysTick ticks x ")
+      .dec(kInstructionsPerTick)
+      .str(", loop included)")
+      .print();
   firmware::Line().str("stack used: ").dec(firmware::stack_used()).str(" bytes").print();
   return bits(sink) == bits(check) ? 0 : 1;  // the two passes agree
 }

@@ -43,7 +43,8 @@ class Line {
     return *this;
   }
   Line& hex(std::uint64_t v, int digits) {
-    for (int d = digits - 1; d >= 0 && n_ + 1 < sizeof(buf_); --d) buf_[n_++] = "0123456789abcdef"[(v >> (4 * d)) & 0xf];
+    for (int d = digits - 1; d >= 0 && n_ + 1 < sizeof(buf_); --d)
+      buf_[n_++] = "0123456789abcdef"[(v >> (4 * d)) & 0xf];
     return *this;
   }
   void print() {

@@ -22,7 +22,8 @@ inline constexpr std::uint32_t kStackPaint = 0x5a5aa5a5u;
 std::uint32_t stack_used() {
   const std::uint32_t* p = __stack_bottom;
   while (p < __stack_top && *p == kStackPaint) ++p;
-  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__stack_top) - reinterpret_cast<std::uintptr_t>(p));
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__stack_top) -
+                                    reinterpret_cast<std::uintptr_t>(p));
 }
 }  // namespace firmware
 

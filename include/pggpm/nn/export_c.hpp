@@ -67,9 +67,10 @@ inline std::string export_c_header(const FrozenPolicy& policy, const std::string
   emit("static const int %s_sizes[%d] = {", name.c_str(), layers + 1);
   for (int l = 0; l <= layers; ++l) emit(l ? ", %d" : "%d", policy.size(l));
   out += "};\n\n";
-  out += "/* nn::FrozenPolicy's packed parameter block: per layer W (panels of up to 128 rows\n"
-         "   padded to 16, columns contiguous; row-major below 16 rows) and b, then the action\n"
-         "   center and scale; every segment 16 floats aligned. */\n";
+  out +=
+      "/* nn::FrozenPolicy's packed parameter block: per layer W (panels of up to 128 rows\n"
+      "   padded to 16, columns contiguous; row-major below 16 rows) and b, then the action\n"
+      "   center and scale; every segment 16 floats aligned. */\n";
   emit("static const float %s_parameters[%zu] = {\n", name.c_str(), policy.parameter_count());
   for (std::size_t k = 0; k < policy.parameter_count(); ++k) {
     emit("%a", static_cast<double>(base[k]));
@@ -95,7 +96,8 @@ inline std::string export_c_header(const FrozenPolicy& policy, const std::string
       // Panel p holds rows [128p, 128p + rows_p): W(i, j) at w + 128p·in + j·rows_p + (i − 128p).
       const int rows = detail::padded_rows(L.out);
       emit("      const int r0 = i / %d * %d;\n", detail::kPanelRows, detail::kPanelRows);
-      emit("      const int panel = %d - r0 < %d ? %d - r0 : %d;\n", rows, detail::kPanelRows, rows, detail::kPanelRows);
+      emit("      const int panel = %d - r0 < %d ? %d - r0 : %d;\n", rows, detail::kPanelRows, rows,
+           detail::kPanelRows);
       emit("      const float *col = %s_parameters + %ld + r0 * %d + (i - r0);\n", name.c_str(), w, L.in);
       emit("      for (j = 0; j < %d; ++j) s += col[j * panel] * x[j];\n", L.in);
     }

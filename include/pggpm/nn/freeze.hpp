@@ -22,8 +22,8 @@ namespace pggpm::nn {
 namespace detail {
 // Packs a network with the output map c + h ⊙ y into storage the policy owns.
 inline FrozenPolicy freeze_with_map(const MLP<float>& net, const float* center, const float* scale) {
-  PGGPM_ENSURE(net.num_layers() <= FrozenPolicy::kMaxLayers, "FrozenPolicy: %d layers, at most %d",
-               net.num_layers(), FrozenPolicy::kMaxLayers);
+  PGGPM_ENSURE(net.num_layers() <= FrozenPolicy::kMaxLayers, "FrozenPolicy: %d layers, at most %d", net.num_layers(),
+               FrozenPolicy::kMaxLayers);
   PGGPM_ENSURE(net.parameters().allFinite(), "FrozenPolicy: the network's parameters contain NaN or infinity");
   FrozenPolicy::Network n;
   n.count = net.num_layers() + 1;

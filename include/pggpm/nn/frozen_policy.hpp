@@ -212,7 +212,8 @@ class FrozenPolicy {
     const PolicyStatus v = validate(n);
     if (v != PolicyStatus::kOk) return fail(status, v);
     const std::size_t need = storage_floats(n.sizes, n.count);
-    auto* block = static_cast<float*>(::operator new(need * sizeof(float), std::align_val_t{kAlignment}, std::nothrow));
+    auto* block =
+        static_cast<float*>(::operator new (need * sizeof(float), std::align_val_t{kAlignment}, std::nothrow));
     if (block == nullptr) return fail(status, PolicyStatus::kOutOfMemory);
     auto policy = from_network(n, block, need, status);
     if (!policy) {
@@ -227,10 +228,9 @@ class FrozenPolicy {
   /// e.g. `static const` in flash from nn/export_c.hpp): nothing is copied, the block
   /// must outlive the policy and is never written. The workspace (workspace_floats()
   /// floats, float-aligned) is the only memory act() writes. No allocation.
-  static std::optional<FrozenPolicy> from_parameters(const int* sizes, int count, Activation hidden,
-                                                     Activation output, const float* parameters,
-                                                     std::size_t parameter_count, float* workspace,
-                                                     std::size_t workspace_capacity,
+  static std::optional<FrozenPolicy> from_parameters(const int* sizes, int count, Activation hidden, Activation output,
+                                                     const float* parameters, std::size_t parameter_count,
+                                                     float* workspace, std::size_t workspace_capacity,
                                                      PolicyStatus* status = nullptr) noexcept {
     if (!valid_shape(sizes, count) || parameters == nullptr || parameter_count != parameter_floats(sizes, count))
       return fail(status, PolicyStatus::kBadShape);
@@ -277,12 +277,10 @@ class FrozenPolicy {
   /// weight, every call, for a time that does not depend on the data.
   void set_skip_inactive(bool skip) noexcept {
     for (int l = 1; l < num_layers_; ++l)
-      layers_[l].inputs = skip && hidden_ == Activation::kReLU ? detail::MatVecInputs::kNonZero
-                                                               : detail::MatVecInputs::kAll;
+      layers_[l].inputs =
+          skip && hidden_ == Activation::kReLU ? detail::MatVecInputs::kNonZero : detail::MatVecInputs::kAll;
   }
-  bool skip_inactive() const noexcept {
-    return num_layers_ > 1 && layers_[1].inputs == detail::MatVecInputs::kNonZero;
-  }
+  bool skip_inactive() const noexcept { return num_layers_ > 1 && layers_[1].inputs == detail::MatVecInputs::kNonZero; }
 
   int observation_dim() const { return sizes_[0]; }
   int action_dim() const { return sizes_[num_layers_]; }
@@ -344,7 +342,7 @@ class FrozenPolicy {
     return v;
   }
   static float flush_denormal(float v) { return std::fabs(v) < FLT_MIN ? 0.0f : v; }
-  static void deallocate(float* block) noexcept { ::operator delete(block, std::align_val_t{kAlignment}); }
+  static void deallocate(float* block) noexcept { ::operator delete (block, std::align_val_t{kAlignment}); }
 
   static PolicyStatus from_record_status(io::RecordStatus s) {
     switch (s) {
