@@ -83,10 +83,10 @@ TEST(LunarLander, ActionBoundsAreGymnasiumsBox) {
 }
 
 TEST(LunarLander, GravityOutsideGymnasiumsRangeIsRejected) {
-  EXPECT_THROW(LunarLander(0.0), pggpm::Error);
-  EXPECT_THROW(LunarLander(-12.0), pggpm::Error);
-  EXPECT_THROW(LunarLander(std::numeric_limits<double>::quiet_NaN()), pggpm::Error);
-  EXPECT_NO_THROW(LunarLander(-1.62));
+  EXPECT_THROW(LunarLander{0.0}, pggpm::Error);
+  EXPECT_THROW(LunarLander{-12.0}, pggpm::Error);
+  EXPECT_THROW(LunarLander{std::numeric_limits<double>::quiet_NaN()}, pggpm::Error);
+  EXPECT_NO_THROW(LunarLander{-1.62});
 }
 
 TEST(LunarLander, ObservationIsGymnasiumsScalingOfTheBodiesRoundedToFloat32) {
