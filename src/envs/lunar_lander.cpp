@@ -123,13 +123,13 @@ void LunarLander::build_world() {
   std::array<double, kChunks + 1> height;
   for (auto& h : height) h = rng_.uniform(0.0, kH / 2);
   terrain_draws_ = height;
-  double chunk_x[kChunks];
-  for (int i = 0; i < kChunks; ++i) chunk_x[i] = kW / (kChunks - 1) * i;
-  for (int i = kChunks / 2 - 2; i <= kChunks / 2 + 2; ++i) height[static_cast<std::size_t>(i)] = kHelipadY;
-  for (int i = 0; i < kChunks; ++i) {
-    const double prev = height[static_cast<std::size_t>((i + kChunks) % (kChunks + 1))];  // Python's height[-1]
-    terrain_heights_[static_cast<std::size_t>(i)] =
-        0.33 * ((prev + height[static_cast<std::size_t>(i)]) + height[static_cast<std::size_t>(i + 1)]);
+  constexpr std::size_t kN = kChunks;  // chunk vertices; heights has kN + 1 entries
+  double chunk_x[kN];
+  for (std::size_t i = 0; i < kN; ++i) chunk_x[i] = kW / (kChunks - 1) * static_cast<double>(i);
+  for (std::size_t i = kN / 2 - 2; i <= kN / 2 + 2; ++i) height[i] = kHelipadY;
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double prev = height[(i + kN) % (kN + 1)];  // Python's height[-1] at i = 0
+    terrain_heights_[i] = 0.33 * ((prev + height[i]) + height[i + 1]);
   }
 
   b2BodyDef moon_def;  // static
@@ -137,10 +137,9 @@ void LunarLander::build_world() {
   b2EdgeShape floor;
   floor.SetTwoSided(vec(0.0, 0.0), vec(kW, 0.0));
   w.moon->CreateFixture(&floor, 0.0f);  // pybox2d's `shapes=`: default friction 0.2
-  for (int i = 0; i < kChunks - 1; ++i) {
+  for (std::size_t i = 0; i + 1 < kN; ++i) {
     b2EdgeShape edge;
-    edge.SetTwoSided(vec(chunk_x[i], terrain_heights_[static_cast<std::size_t>(i)]),
-                     vec(chunk_x[i + 1], terrain_heights_[static_cast<std::size_t>(i + 1)]));
+    edge.SetTwoSided(vec(chunk_x[i], terrain_heights_[i]), vec(chunk_x[i + 1], terrain_heights_[i + 1]));
     b2FixtureDef fd;
     fd.shape = &edge;
     fd.density = 0.0f;
