@@ -49,7 +49,7 @@ GP filled(Eigen::Index m, BudgetPolicy policy) {
   c.drift_check_interval = 0;
   GP gp(c);
   const Eigen::MatrixXd X = random_inputs(20 * m, 1), Y = targets(X);
-  for (Eigen::Index i = 0; i < X.cols() && gp.size() < m; ++i) gp.add(X.col(i), Y.col(i));
+  for (Eigen::Index i = 0; i < X.cols() && gp.size() < m; ++i) benchmark::DoNotOptimize(gp.add(X.col(i), Y.col(i)));
   return gp;
 }
 
@@ -152,7 +152,7 @@ void BM_OnlineFit2000(benchmark::State& state) {
   Eigen::Index m = 0;
   for (auto _ : state) {
     GP gp;
-    for (Eigen::Index i = 0; i < 2000; ++i) gp.add(d.X.col(i), d.Y.col(i));
+    for (Eigen::Index i = 0; i < 2000; ++i) benchmark::DoNotOptimize(gp.add(d.X.col(i), d.Y.col(i)));
     m = gp.size();
     benchmark::DoNotOptimize(m);
   }

@@ -109,12 +109,17 @@ struct Settings {
   SparseOnlineGPConfig transition, reward;
 };
 
+// A GP whose automatic refactorisation failed is unusable: stop instead of reporting it.
+void expect_usable(bool refactorization_failed, const char* which) {
+  PGGPM_ENSURE(!refactorization_failed, "fit_pendulum_model: the %s GP's refactorisation failed", which);
+}
+
 SparseOnlineGPConfig paper_config(double l, Eigen::Index budget, bool literal) {
   SparseOnlineGPConfig c;
   c.kernel.length_scales = Eigen::VectorXd::Constant(1, l);
   c.budget = budget;
   if (literal) {
-    c.mode = gp::UpdateMode::kPaper;
+    c.mode = gp::UpdateMode::kRecursiveInverse;
     c.non_novel = gp::NonNovelPolicy::kDiscard;
     c.drift_check_interval = 0;
   }
@@ -159,16 +164,18 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
   for (Eigen::Index i = 0; i < n; ++i) {
     auto t0 = Clock::now();
     if (best) {
-      dyn.add(train.s.col(i), train.a.col(i), train.r[i], train.next.col(i));
+      expect_usable(dyn.add(train.s.col(i), train.a.col(i), train.r[i], train.next.col(i)).refactorization_failed(),
+                    "transition or reward");
     } else {
-      tgp.add(Xr.col(i), train.next.col(i));
+      expect_usable(tgp.add(Xr.col(i), train.next.col(i)).refactorization_failed(), "transition");
     }
     auto t1 = Clock::now();
     if (best) {
       const Eigen::Vector3d x = Xa.col(i).cwiseQuotient(rscale);
-      rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - r_mean) / r_sd));
+      expect_usable(rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - r_mean) / r_sd)).refactorization_failed(),
+                    "reward");
     } else {
-      rgp_raw.add(Xr.col(i), Eigen::Matrix<double, 1, 1>(train.r[i]));
+      expect_usable(rgp_raw.add(Xr.col(i), Eigen::Matrix<double, 1, 1>(train.r[i])).refactorization_failed(), "reward");
     }
     auto t2 = Clock::now();
     t_acc += std::chrono::duration<double, std::micro>(t1 - t0).count();

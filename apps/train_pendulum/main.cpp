@@ -112,7 +112,7 @@ void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPConfig& c,
   b.bind(p + "jitter", c.jitter, what + " GP: Cholesky jitter");
   b.bind(p + "novelty_threshold", c.novelty_threshold, what + " GP: ALD novelty threshold");
   b.bind(p + "budget", c.budget, what + " GP: maximum basis size");
-  b.bind_enum(p + "mode", c.mode, {{"robust", gp::UpdateMode::kRobust}, {"paper", gp::UpdateMode::kPaper}},
+  b.bind_enum(p + "mode", c.mode, {{"robust", gp::UpdateMode::kCholesky}, {"paper", gp::UpdateMode::kRecursiveInverse}},
               what + " GP: update representation");
   b.bind_enum(p + "non_novel", c.non_novel,
               {{"project", gp::NonNovelPolicy::kProject}, {"discard", gp::NonNovelPolicy::kDiscard}},

@@ -1,4 +1,5 @@
 pggpm_add_test(test_gp_kernel test_kernel.cpp)
 pggpm_add_test(test_gp_sparse_online_gp test_sparse_online_gp.cpp)
-pggpm_add_test(test_gp_dynamics_model test_dynamics_model.cpp)
+pggpm_add_test(test_gp_transition_reward_gp test_transition_reward_gp.cpp)
 pggpm_add_test(test_gp_no_malloc test_no_malloc.cpp)
+pggpm_add_test(test_gp_cholesky test_cholesky.cpp)

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "gp_reference.hpp"
-#include "pggpm/gp/dynamics_model.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
 
 namespace {
@@ -39,19 +39,21 @@ void run(UpdateMode mode, BudgetPolicy policy, NonNovelPolicy non_novel) {
   typename GP::OutputBatch means(3, 32), means_only(3, 32);
   typename GP::Vector vars(32);
   typename GP::Output mean(3);
+  int failed = 0;
   {
     Guard guard;
     for (Eigen::Index i = 0; i < X.cols(); ++i) {
-      gp.add(X.col(i), Y.col(i));
+      failed += gp.add(X.col(i), Y.col(i)).refactorization_failed() ? 1 : 0;
       if (i % 50 == 0) {
         gp.predict(X.col(i), mean);
         gp.predict(xs, means, vars);
         gp.predict_mean(xs, means_only);
       }
     }
-    gp.refactorize();
+    EXPECT_TRUE(gp.refactorize());
     gp.check_drift();
   }
+  EXPECT_EQ(failed, 0);
   EXPECT_EQ(gp.stats().updates, 400u);
   EXPECT_GT(gp.stats().refactorizations, 10u);
   if (policy == BudgetPolicy::kReplace) {
@@ -66,30 +68,30 @@ void run(UpdateMode mode, BudgetPolicy policy, NonNovelPolicy non_novel) {
 constexpr auto Dyn = Eigen::Dynamic;
 
 TEST(GPNoMalloc, RobustReplaceProjectFixed) {
-  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
 }
 TEST(GPNoMalloc, RobustStopDiscardFixed) {
-  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, BudgetPolicy::kStop, NonNovelPolicy::kDiscard);
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop, NonNovelPolicy::kDiscard);
 }
 TEST(GPNoMalloc, RobustReplaceProjectDynamic) {
-  run<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kRobust, BudgetPolicy::kReplace,
+  run<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kCholesky, BudgetPolicy::kReplace,
                                                 NonNovelPolicy::kProject);
 }
 TEST(GPNoMalloc, PaperReplaceProjectFixed) {
-  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kPaper, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
+  run<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRecursiveInverse, BudgetPolicy::kReplace, NonNovelPolicy::kProject);
 }
 TEST(GPNoMalloc, RobustReplaceProjectFloat) {
-  run<pggpm::gp::SparseOnlineGP<3, 1, 3, float>>(UpdateMode::kRobust, BudgetPolicy::kReplace,
+  run<pggpm::gp::SparseOnlineGP<3, 1, 3, float>>(UpdateMode::kCholesky, BudgetPolicy::kReplace,
                                                  NonNovelPolicy::kProject);
 }
 
-TEST(GPNoMalloc, DynamicsModelAddAndPredict) {
+TEST(GPNoMalloc, TransitionRewardGPAddAndPredict) {
   const auto data = pggpm::test::pendulum_like(300, 4);
-  pggpm::gp::DynamicsModelConfig c;
+  pggpm::gp::TransitionRewardGPConfig c;
   c.target = pggpm::gp::TransitionTarget::kDelta;
   c.input_scaling = pggpm::gp::ScalingSource::kStatistics;
   c.target_scaling = pggpm::gp::ScalingSource::kStatistics;
-  pggpm::gp::DynamicsModel<3, 1> model(c);
+  pggpm::gp::TransitionRewardGP<3, 1> model(c);
   const Eigen::MatrixXd S = data.X.leftCols(3).transpose(), A = data.X.rightCols(1).transpose();
   const Eigen::MatrixXd N = data.Y.transpose();
   const Eigen::VectorXd R = -S.row(2).transpose().array().square();
@@ -102,6 +104,43 @@ TEST(GPNoMalloc, DynamicsModelAddAndPredict) {
     model.predict(S.leftCols(64), A.leftCols(64), mean, var, r, rv);
   }
   EXPECT_TRUE(mean.allFinite() && var.allFinite() && r.allFinite() && rv.allFinite());
+}
+
+// The embedded form: a fixed-capacity model built from settings and a kernel touches no
+// heap at all, construction included, and learns what the heap-backed model learns.
+TEST(GPNoMalloc, FixedCapacityModelNeedsNoHeapAndMatchesTheHeapBackedOne) {
+  using Fixed = pggpm::gp::SparseOnlineGP<3, 1, 3, float, 40>;
+  using Heap = pggpm::gp::SparseOnlineGP<3, 1, 3, float>;
+  const auto data = pggpm::test::pendulum_like(400, 5);
+  const Eigen::MatrixXf X = data.X.transpose().cast<float>(), Y = data.Y.transpose().cast<float>();
+  SparseOnlineGPConfig c;
+  c.kernel.length_scales = Eigen::VectorXd::Constant(1, 1.0);
+  c.novelty_threshold = 0.05;
+  c.budget = 40;
+  c.budget_full = BudgetPolicy::kReplace;
+  c.drift_check_interval = 25;
+  Heap heap(c);
+  const Eigen::Matrix<double, 1, 1> length_scale(1.0);
+  int differing_outcomes = 0;
+  float worst = 0, scale = 0;
+  {
+    Guard guard;
+    Fixed fixed(c, Fixed::Kernel(1.0, length_scale));
+    Fixed::Output a, b;
+    for (Eigen::Index i = 0; i < X.cols(); ++i) {
+      differing_outcomes += fixed.add(X.col(i), Y.col(i)).outcome != heap.add(X.col(i), Y.col(i)).outcome;
+      fixed.predict(X.col(i), a);
+      heap.predict(X.col(i), b);
+      worst = std::max(worst, (a - b).cwiseAbs().maxCoeff());
+      scale = std::max(scale, b.cwiseAbs().maxCoeff());
+    }
+    EXPECT_EQ(fixed.size(), heap.size());
+    EXPECT_GT(fixed.stats().replaced, 0u);
+  }
+  EXPECT_EQ(differing_outcomes, 0);
+  EXPECT_LE(worst, 1e-4f * scale);
+  c.budget = 41;  // beyond the type's capacity
+  EXPECT_THROW({ Fixed too_small(c, Fixed::Kernel(1.0, length_scale)); }, pggpm::Error);
 }
 
 // The guard is live: an allocation under it is caught.

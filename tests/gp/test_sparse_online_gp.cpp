@@ -1,10 +1,18 @@
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/sparse_online_gp_io.hpp"
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <initializer_list>
 #include <string>
 
 #include "gp_reference.hpp"
+#include "pggpm/io/binary.hpp"
 
 namespace {
 
@@ -57,7 +65,7 @@ void feed(GP& gp, const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, Eigen::Ind
   for (Eigen::Index i = from; i < to; ++i) {
     x = X.row(i).transpose().cast<S>();
     y = Y.row(i).transpose().cast<S>();
-    gp.add(x, y);
+    ASSERT_FALSE(gp.add(x, y).refactorization_failed()) << "sample " << i;
   }
 }
 
@@ -86,7 +94,7 @@ void expect_matches(const GP& gp, const Ref& ref, const MatL& mu_ref, const MatL
 }
 
 // ---------------------------------------------------------------------------------------
-// Below budget with ν = 0: the recursion is the exact batch GP (SPEC §1.3).
+// Below budget with ν = 0: the recursion is the exact batch GP (docs/spec.md §4.3).
 
 template <class GP>
 void check_exact(UpdateMode mode, Eigen::Index d, Eigen::Index D, double tol, Eigen::Index n = 60, double ls = 1.0) {
@@ -104,31 +112,31 @@ void check_exact(UpdateMode mode, Eigen::Index d, Eigen::Index D, double tol, Ei
 }
 
 TEST(SparseOnlineGPExact, RobustDoubleSingleOutput) {
-  check_exact<pggpm::gp::SparseOnlineGP<3, 1, 1>>(UpdateMode::kRobust, 4, 1, 1e-8);
+  check_exact<pggpm::gp::SparseOnlineGP<3, 1, 1>>(UpdateMode::kCholesky, 4, 1, 1e-8);
 }
 TEST(SparseOnlineGPExact, RobustDoubleThreeOutputs) {
-  check_exact<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, 4, 3, 1e-8);
+  check_exact<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, 4, 3, 1e-8);
 }
 TEST(SparseOnlineGPExact, RobustDoubleDynamicDimensions) {
-  check_exact<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kRobust, 5, 2, 1e-8);
+  check_exact<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kCholesky, 5, 2, 1e-8);
 }
 TEST(SparseOnlineGPExact, PaperDoubleThreeOutputs) {
-  check_exact<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kPaper, 4, 3, 1e-8);
+  check_exact<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRecursiveInverse, 4, 3, 1e-8);
 }
 TEST(SparseOnlineGPExact, PaperDoubleDynamicDimensions) {
-  check_exact<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kPaper, 4, 2, 1e-8, 40);
+  check_exact<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kRecursiveInverse, 4, 2, 1e-8, 40);
 }
 // float: a small, well-conditioned problem; accuracy is float's (≈ ε·λmax(K)/σn²), not 1e-8.
 TEST(SparseOnlineGPExact, RobustFloatSmall) {
-  check_exact<pggpm::gp::SparseOnlineGP<1, 1, 2, float>>(UpdateMode::kRobust, 2, 2, 1e-3, 15, 0.5);
+  check_exact<pggpm::gp::SparseOnlineGP<1, 1, 2, float>>(UpdateMode::kCholesky, 2, 2, 1e-3, 15, 0.5);
 }
 TEST(SparseOnlineGPExact, PaperFloatSmall) {
-  check_exact<pggpm::gp::SparseOnlineGP<1, 1, 2, float>>(UpdateMode::kPaper, 2, 2, 1e-3, 15, 0.5);
+  check_exact<pggpm::gp::SparseOnlineGP<1, 1, 2, float>>(UpdateMode::kRecursiveInverse, 2, 2, 1e-3, 15, 0.5);
 }
 
 TEST(SparseOnlineGPExact, BatchPredictionEqualsSinglePrediction) {
   const Data data = smooth_data(40, 4, 3, 3);
-  pggpm::gp::SparseOnlineGP<3, 1> gp(exact_config(UpdateMode::kRobust));
+  pggpm::gp::SparseOnlineGP<3, 1> gp(exact_config(UpdateMode::kCholesky));
   feed(gp, data.X, data.Y);
   const Eigen::MatrixXd T = smooth_data(17, 4, 3, 4).X.transpose();
   Eigen::MatrixXd means(3, 17), means_only(3, 17);
@@ -189,7 +197,7 @@ TEST(SparseOnlineGPStress, RobustStaysExactPastCondition1e10WhileThePaperRecursi
   LD cond_robust = 0;
   const LD err_robust = stress_error(robust, data, test, c.noise_variance, &cond_robust);
 
-  c.mode = UpdateMode::kPaper;
+  c.mode = UpdateMode::kRecursiveInverse;
   pggpm::gp::SparseOnlineGP<3, 1> paper(c);
   LD cond_paper = 0;
   const LD err_paper = stress_error(paper, data, test, c.noise_variance, &cond_paper);
@@ -210,7 +218,7 @@ TEST(SparseOnlineGPStress, DriftCheckRefactorisesThePaperInverse) {
   const auto data = pendulum_like(1000, 8);
   SparseOnlineGPConfig c;
   c.novelty_threshold = 1e-7;
-  c.mode = UpdateMode::kPaper;
+  c.mode = UpdateMode::kRecursiveInverse;
   c.non_novel = NonNovelPolicy::kDiscard;
   c.drift_check_interval = 0;
   pggpm::gp::SparseOnlineGP<3, 1> gp(c);
@@ -249,13 +257,13 @@ void check_projected(UpdateMode mode, bool residual) {
   expect_matches(gp, ref, ref.mu, ref.sigma, test.X, 1e-8);
 }
 
-TEST(SparseOnlineGPProjected, RobustMatchesClosedForm) { check_projected(UpdateMode::kRobust, false); }
-TEST(SparseOnlineGPProjected, RobustWithResidualMatchesClosedForm) { check_projected(UpdateMode::kRobust, true); }
-TEST(SparseOnlineGPProjected, PaperMatchesClosedForm) { check_projected(UpdateMode::kPaper, false); }
+TEST(SparseOnlineGPProjected, RobustMatchesClosedForm) { check_projected(UpdateMode::kCholesky, false); }
+TEST(SparseOnlineGPProjected, RobustWithResidualMatchesClosedForm) { check_projected(UpdateMode::kCholesky, true); }
+TEST(SparseOnlineGPProjected, PaperMatchesClosedForm) { check_projected(UpdateMode::kRecursiveInverse, false); }
 
 TEST(SparseOnlineGPProjected, StaysExactOverAHundredThousandUpdates) {
   const Data data = smooth_data(100000, 2, 1, 31);
-  auto c = exact_config(UpdateMode::kRobust, 1.0, 1e-1);
+  auto c = exact_config(UpdateMode::kCholesky, 1.0, 1e-1);
   c.budget = 30;
   pggpm::gp::SparseOnlineGP<1, 1, 1> gp(c);
   feed(gp, data.X, data.Y);
@@ -267,7 +275,7 @@ TEST(SparseOnlineGPProjected, StaysExactOverAHundredThousandUpdates) {
 
 TEST(SparseOnlineGPProjected, DiscardKeepsOnlyTheBasisSamples) {
   const Data data = smooth_data(100, 3, 1, 41);
-  auto c = exact_config(UpdateMode::kRobust);
+  auto c = exact_config(UpdateMode::kCholesky);
   c.budget = 20;
   c.non_novel = NonNovelPolicy::kDiscard;
   pggpm::gp::SparseOnlineGP<2, 1, 1> gp(c);
@@ -293,7 +301,7 @@ void check_replacement(UpdateMode mode) {
   ASSERT_EQ(gp.size(), 30);
   typename decltype(gp)::Input x = data.X.row(30).transpose();
   typename decltype(gp)::Output y = data.Y.row(30).transpose();
-  ASSERT_EQ(gp.add(x, y), AddOutcome::kReplaced);
+  ASSERT_EQ(gp.add(x, y).outcome, AddOutcome::kReplaced);
   ASSERT_EQ(gp.size(), 30);
 
   ReferenceKernel kernel(c.kernel.signal_variance, c.kernel.length_scales, 3);
@@ -321,8 +329,8 @@ void check_replacement(UpdateMode mode) {
   expect_matches(gp, ref, mu, sigma, smooth_data(15, 3, 2, 52).X, 1e-8);
 }
 
-TEST(SparseOnlineGPDeletion, RobustRemovalIsTheExactMarginal) { check_replacement(UpdateMode::kRobust); }
-TEST(SparseOnlineGPDeletion, PaperRemovalIsTheExactMarginal) { check_replacement(UpdateMode::kPaper); }
+TEST(SparseOnlineGPDeletion, RobustRemovalIsTheExactMarginal) { check_replacement(UpdateMode::kCholesky); }
+TEST(SparseOnlineGPDeletion, PaperRemovalIsTheExactMarginal) { check_replacement(UpdateMode::kRecursiveInverse); }
 
 TEST(SparseOnlineGPDeletion, ManyReplacementsKeepTheFactorExact) {
   const auto data = pendulum_like(3000, 61);
@@ -349,11 +357,11 @@ TEST(SparseOnlineGPDeletion, ManyReplacementsKeepTheFactorExact) {
 // Outcomes, validation, guards
 
 TEST(SparseOnlineGPPolicy, DuplicateInputIsDependentEvenWithNuZero) {
-  auto c = exact_config(UpdateMode::kRobust);
+  auto c = exact_config(UpdateMode::kCholesky);
   pggpm::gp::SparseOnlineGP<1, 1, 1> gp(c);
   const Eigen::Vector2d x(0.3, -0.2);
-  EXPECT_EQ(gp.add(x, Eigen::Matrix<double, 1, 1>(1.0)), AddOutcome::kAdded);
-  EXPECT_EQ(gp.add(x, Eigen::Matrix<double, 1, 1>(1.2)), AddOutcome::kProjected);
+  EXPECT_EQ(gp.add(x, Eigen::Matrix<double, 1, 1>(1.0)).outcome, AddOutcome::kAdded);
+  EXPECT_EQ(gp.add(x, Eigen::Matrix<double, 1, 1>(1.2)).outcome, AddOutcome::kProjected);
   EXPECT_EQ(gp.size(), 1);
   // Two observations of one value: the exact GP with the point twice.
   ReferenceKernel kernel(c.kernel.signal_variance, c.kernel.length_scales, 2);
@@ -377,7 +385,7 @@ TEST(SparseOnlineGPPolicy, NoveltyThresholdAndBudgetStop) {
   EXPECT_EQ(s.added + s.projected, 500u);
   EXPECT_EQ(static_cast<Eigen::Index>(s.added), gp.size());
   EXPECT_GT(gp.size(), 10);
-  EXPECT_LT(gp.size(), 200);  // l = 7 on raw inputs keeps few points (facts.md §5.3)
+  EXPECT_LT(gp.size(), 200);  // l = 7 on raw inputs keeps few points
   c.budget = 5;
   pggpm::gp::SparseOnlineGP<3, 1> small(c);
   feed(small, data.X, data.Y);
@@ -388,9 +396,9 @@ TEST(SparseOnlineGPPolicy, RejectsBadInputAndConfig) {
   pggpm::gp::SparseOnlineGP<3, 1> gp;
   Eigen::Vector4d x = Eigen::Vector4d::Zero();
   x[2] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(gp.add(x, Eigen::Vector3d::Zero()), pggpm::Error);
+  EXPECT_THROW((void)gp.add(x, Eigen::Vector3d::Zero()), pggpm::Error);
   pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn> dyn(SparseOnlineGPConfig{}, 3, 1, 3);
-  EXPECT_THROW(dyn.add(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)), pggpm::Error);
+  EXPECT_THROW((void)dyn.add(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)), pggpm::Error);
   auto expect_bad = [](auto mutate, const char* needle) {
     SparseOnlineGPConfig c;
     mutate(c);
@@ -409,8 +417,75 @@ TEST(SparseOnlineGPPolicy, RejectsBadInputAndConfig) {
   expect_bad([](auto& c) { c.kernel.signal_variance = -1; }, "signal_variance");
   EXPECT_THROW((pggpm::gp::SparseOnlineGP<3, 1>(SparseOnlineGPConfig{}, 2, 1, 3)), pggpm::Error);
   pggpm::gp::SparseOnlineGP<3, 1> filled;
-  filled.add(Eigen::Vector4d::Zero(), Eigen::Vector3d::Zero());
+  ASSERT_EQ(filled.add(Eigen::Vector4d::Zero(), Eigen::Vector3d::Zero()).outcome, AddOutcome::kAdded);
   EXPECT_THROW(filled.set_prior_mean(Eigen::Vector3d::Ones()), pggpm::Error);
+}
+
+// Expects `f` to fail with a pggpm::Error whose message contains every needle.
+template <class F>
+void expect_error(F&& f, std::initializer_list<const char*> needles) {
+  try {
+    f();
+    ADD_FAILURE() << "no error; expected one containing '" << *needles.begin() << "'";
+  } catch (const pggpm::Error& e) {
+    for (const char* needle : needles) EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SparseOnlineGPPolicy, RefusesTargetsBeyondTheArithmeticsRangeAndKeepsTheRestFinite) {
+  pggpm::gp::SparseOnlineGP<3, 1> gp;
+  const Eigen::Vector4d x(0.1, -0.2, 0.3, 0.4);
+  expect_error([&] { (void)gp.add(x, Eigen::Vector3d(0.0, 1e305, 0.0)); }, {"target[1]", "scale the targets"});
+  EXPECT_EQ(gp.stats().updates, 0u);
+  EXPECT_EQ(gp.size(), 0);
+  // Just inside the bound, and for float: the update and the predictions stay finite.
+  const double big = 0.99 * pggpm::gp::SparseOnlineGP<3, 1>::max_target_magnitude();
+  ASSERT_EQ(gp.add(x, Eigen::Vector3d(big, -big, 1.0)).outcome, AddOutcome::kAdded);
+  ASSERT_EQ(gp.add(Eigen::Vector4d(0.2, -0.2, 0.3, 0.4), Eigen::Vector3d(-big, big, 1.0)).outcome, AddOutcome::kAdded);
+  Eigen::Vector3d mean;
+  const double v = gp.predict(Eigen::Vector4d(0.15, -0.2, 0.3, 0.4), mean);
+  EXPECT_TRUE(mean.allFinite() && std::isfinite(v)) << mean.transpose();
+  pggpm::gp::SparseOnlineGP<1, 1, 1, float> single;
+  expect_error([&] { (void)single.add(Eigen::Vector2f(0, 0), Eigen::Matrix<float, 1, 1>(1e20f)); }, {"target[0]"});
+  // The prior mean has the same bound.
+  expect_error([&] { gp.reset(), gp.set_prior_mean(Eigen::Vector3d(1e300, 0, 0)); }, {"prior mean"});
+}
+
+TEST(SparseOnlineGPPolicy, BudgetIsBoundedByTheMemoryItNeedsBeforeAllocating) {
+  SparseOnlineGPConfig c;
+  c.budget = 100000;  // 2 × 80 GB of K⁻¹ and Σ
+  expect_error([&] { pggpm::gp::SparseOnlineGP<3, 1> gp(c); }, {"budget 100000 would need 149.0 GiB", "limit is 8 GiB"});
+  using Huge = pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>;
+  expect_error([&] { Huge gp(SparseOnlineGPConfig{}, 3, 1, 100000); }, {"output 100000", "exceed the limit"});
+}
+
+// A failed allocation (here: below the model-size bound but above the process's address
+// space limit) is reported as a pggpm::Error naming the model's size.
+TEST(SparseOnlineGPPolicy, FailedAllocationBecomesAnError) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
+#endif
+#endif
+  EXPECT_EXIT(
+      {
+        rlimit limit{};
+        getrlimit(RLIMIT_AS, &limit);
+        limit.rlim_cur = rlim_t(1) << 30;  // 1 GiB of address space
+        setrlimit(RLIMIT_AS, &limit);
+        SparseOnlineGPConfig c;
+        c.budget = 20000;  // 6 GiB
+        try {
+          pggpm::gp::SparseOnlineGP<3, 1> gp(c);
+        } catch (const pggpm::Error& e) {
+          std::fprintf(stderr, "%s\n", e.what());
+          std::exit(3);
+        }
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(3), "out of memory allocating a model of budget 20000");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -434,40 +509,42 @@ GP trained(UpdateMode mode, BudgetPolicy policy) {
 }
 
 TEST(SparseOnlineGPSave, RoundTripsExactlyAndContinuesIdentically) {
-  for (auto mode : {UpdateMode::kRobust, UpdateMode::kPaper}) {
+  for (auto mode : {UpdateMode::kCholesky, UpdateMode::kRecursiveInverse}) {
     auto gp = trained<pggpm::gp::SparseOnlineGP<3, 1>>(mode, BudgetPolicy::kReplace);
-    const std::string rec = gp.save();
+    const std::string rec = pggpm::gp::save(gp);
     pggpm::gp::SparseOnlineGP<3, 1> back;
-    back.load(rec);
-    EXPECT_EQ(back.save(), rec);
+    pggpm::gp::load(back, rec);
+    EXPECT_EQ(pggpm::gp::save(back), rec);
     EXPECT_EQ(back.size(), gp.size());
     const auto more = pendulum_like(100, 82);
     for (Eigen::Index i = 0; i < 100; ++i) {
       const Eigen::Vector4d x = more.X.row(i).transpose();
       const Eigen::Vector3d y = more.Y.row(i).transpose();
-      EXPECT_EQ(gp.add(x, y), back.add(x, y));
+      const auto a_result = gp.add(x, y), b_result = back.add(x, y);
+      EXPECT_EQ(a_result.outcome, b_result.outcome);
+      EXPECT_EQ(a_result.refactorization, b_result.refactorization);
       Eigen::Vector3d a, b;
       EXPECT_EQ(gp.predict(x, a), back.predict(x, b));
       EXPECT_EQ(a, b);
     }
-    EXPECT_EQ(gp.save(), back.save());
+    EXPECT_EQ(pggpm::gp::save(gp), pggpm::gp::save(back));
   }
 }
 
 TEST(SparseOnlineGPSave, FileRoundTripWithDynamicDimensions) {
-  auto gp = trained<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kRobust, BudgetPolicy::kStop);
+  auto gp = trained<pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>>(UpdateMode::kCholesky, BudgetPolicy::kStop);
   const std::string path = ::testing::TempDir() + "pggpm_gp_test.sogp";
-  gp.save_file(path);
+  pggpm::gp::save_file(gp, path);
   pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn> back(SparseOnlineGPConfig{}, 3, 1, 3);
-  back.load_file(path);
-  EXPECT_EQ(back.save(), gp.save());
+  pggpm::gp::load_file(back, path);
+  EXPECT_EQ(pggpm::gp::save(back), pggpm::gp::save(gp));
   std::remove(path.c_str());
 }
 
 void expect_refused(const std::string& rec, const std::string& needle) {
   pggpm::gp::SparseOnlineGP<3, 1> target;
   try {
-    target.load(rec);
+    pggpm::gp::load(target, rec);
     ADD_FAILURE() << "accepted; expected an error containing '" << needle << "'";
   } catch (const pggpm::Error& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
@@ -476,7 +553,7 @@ void expect_refused(const std::string& rec, const std::string& needle) {
 }
 
 TEST(SparseOnlineGPSave, RefusesTruncatedCorruptAndMismatchedRecords) {
-  const std::string good = trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRobust, BudgetPolicy::kStop).save();
+  const std::string good = pggpm::gp::save(trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop));
   std::string magic = good;
   magic[1] = 'X';
   expect_refused(magic, "wrong magic");
@@ -490,11 +567,93 @@ TEST(SparseOnlineGPSave, RefusesTruncatedCorruptAndMismatchedRecords) {
   expect_refused(flipped, "checksum");
   // Another record type and other dimensions / scalar types.
   pggpm::gp::SparseOnlineGP<3, 1, 1> reward;
-  expect_refused(reward.save(), "dimensions");
+  expect_refused(pggpm::gp::save(reward), "dimensions");
   pggpm::gp::SparseOnlineGP<3, 1, 3, float> single;
-  expect_refused(single.save(), "bytes wide");
+  expect_refused(pggpm::gp::save(single), "bytes wide");
   pggpm::io::BinaryWriter other("NETW", 1);
   expect_refused(other.finish(), "wrong record type");
+}
+
+
+// Rewrites the checksum after a payload edit, so that only the edited field is wrong.
+std::string with_checksum(std::string rec) {
+  const std::uint64_t h = pggpm::io::fnv1a64(rec.data(), rec.size() - 8);
+  std::memcpy(&rec[rec.size() - 8], &h, 8);
+  return rec;
+}
+
+// Offsets in a "SOGP" record of trained(): header 24 bytes; dimensions 3 × 8, scalar
+// width 1, α 8, length-scales (8 + 8 + 1 + 4 × 8), σn², jitter, ν (3 × 8); then the budget.
+constexpr std::size_t kBudgetAt = 24 + 24 + 1 + 8 + 49 + 24;
+// budget, 3 policies + 1 flag, drift interval and tolerance, m, counter, jitter, 8 stats,
+// then the prior mean's matrix header (17).
+constexpr std::size_t kPriorMeanAt = kBudgetAt + 8 + 4 + 16 + 8 + 8 + 8 + 64 + 17;
+
+double stored_double(const std::string& rec, std::size_t at) {
+  double v;
+  std::memcpy(&v, &rec[at], 8);
+  return v;
+}
+
+TEST(SparseOnlineGPSave, RefusesPoisonedRecords) {
+  const auto gp = trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop);
+  const std::string good = pggpm::gp::save(gp);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  ASSERT_EQ(stored_double(good, kPriorMeanAt), 0.1) << "record layout changed";
+  const std::size_t basis_at = kPriorMeanAt + 24 + 17;
+  ASSERT_EQ(stored_double(good, basis_at), gp.basis()(0, 0)) << "record layout changed";
+  const std::size_t mean_at = basis_at + 32 * std::size_t(gp.size()) + 17;
+  auto poison = [&](std::size_t at, double value) {
+    std::string rec = good;
+    std::memcpy(&rec[at], &value, 8);
+    return with_checksum(rec);
+  };
+  expect_refused(poison(kPriorMeanAt + 8, nan), "stored prior mean holds a non-finite value");
+  expect_refused(poison(basis_at + 8, inf), "stored basis points holds a non-finite value");
+  expect_refused(poison(mean_at, inf), "stored posterior mean holds a non-finite value");
+  expect_refused(poison(good.size() - 16, nan), "stored inverse diagonal holds a non-finite value");
+}
+
+TEST(SparseOnlineGPSave, RefusesARecordWhoseBudgetWouldNeedTooMuchMemory) {
+  const auto gp = trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop);
+  std::string rec = pggpm::gp::save(gp);
+  const std::size_t at = kBudgetAt;
+  std::int64_t budget = 0;
+  std::memcpy(&budget, &rec[at], 8);
+  ASSERT_EQ(budget, 40) << "record layout changed";
+  budget = 100000;
+  std::memcpy(&rec[at], &budget, 8);
+  expect_refused(with_checksum(rec), "budget 100000 would need");
+}
+
+
+// An automatic refactorisation that fails is reported in add()'s result. The record's
+// basis is edited so that two basis points coincide: K is singular, and the recursive
+// inverse (which adds no jitter) cannot be rebuilt from it at the next drift check.
+TEST(SparseOnlineGPStress, AFailedAutomaticRefactorisationIsReported) {
+  const auto gp = trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kRecursiveInverse, BudgetPolicy::kStop);
+  std::string rec = pggpm::gp::save(gp);
+  const std::size_t basis_at = kPriorMeanAt + 24 + 17, m = std::size_t(gp.size());
+  ASSERT_EQ(stored_double(rec, basis_at), gp.basis()(0, 0)) << "record layout changed";
+  for (std::size_t d = 0; d < 4; ++d) std::memcpy(&rec[basis_at + 8 * (d * m + 1)], &rec[basis_at + 8 * d * m], 8);
+  pggpm::gp::SparseOnlineGP<3, 1> broken;
+  pggpm::gp::load(broken, with_checksum(rec));
+  const auto more = pendulum_like(60, 83);  // the drift check runs every 50 adds
+  int failed = 0, succeeded = 0;
+  for (Eigen::Index i = 0; i < 60; ++i) {
+    const auto r = broken.add(more.X.row(i).transpose(), more.Y.row(i).transpose());
+    failed += r.refactorization == pggpm::gp::Refactorization::kFailed;
+    succeeded += r.refactorization == pggpm::gp::Refactorization::kSucceeded;
+  }
+  EXPECT_EQ(failed, 1);
+  EXPECT_EQ(succeeded, 0);
+  // A model loaded from the unedited record stays usable.
+  pggpm::gp::SparseOnlineGP<3, 1> intact;
+  pggpm::gp::load(intact, pggpm::gp::save(gp));
+  int intact_failed = 0;
+  for (Eigen::Index i = 0; i < 60; ++i)
+    intact_failed += intact.add(more.X.row(i).transpose(), more.Y.row(i).transpose()).refactorization_failed();
+  EXPECT_EQ(intact_failed, 0);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-// Squared-exponential kernel (paper eq. 22) with one length-scale or one per input
+// Squared-exponential kernel (paper eq. 22; docs/spec.md §4.1) with one length-scale or one per input
 // dimension (ARD):
 //
 //   k(x, x') = α · exp(−½ Σ_d (x_d − x'_d)² / l_d²)
@@ -25,7 +25,11 @@ struct SquaredExponentialConfig {
   /// Paper: 7 for the transition model, 4 for the reward model.
   Eigen::VectorXd length_scales = Eigen::VectorXd::Constant(1, 7.0);
 
-  void validate(Eigen::Index input_dim) const {
+  void validate(Eigen::Index input_dim) const { validate(signal_variance, length_scales, input_dim); }
+
+  /// The checks validate() makes, on parameters held elsewhere.
+  static void validate(double signal_variance, const Eigen::Ref<const Eigen::VectorXd>& length_scales,
+                       Eigen::Index input_dim) {
     PGGPM_ENSURE(std::isfinite(signal_variance) && signal_variance > 0.0 && signal_variance <= 1e12,
                  "kernel: signal_variance must be in (0, 1e12], got %g", signal_variance);
     PGGPM_ENSURE(length_scales.size() == 1 || length_scales.size() == input_dim,
@@ -46,21 +50,40 @@ class SquaredExponentialKernel {
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
   explicit SquaredExponentialKernel(const SquaredExponentialConfig& config, Eigen::Index input_dim = InputDim)
-      : config_(config) {
+      : SquaredExponentialKernel(config.signal_variance, config.length_scales, input_dim) {}
+
+  /// From the parameters themselves: with a fixed InputDim this touches no heap (the
+  /// embedded form; `length_scales` may be any contiguous double vector).
+  SquaredExponentialKernel(double signal_variance, const Eigen::Ref<const Eigen::VectorXd>& length_scales,
+                           Eigen::Index input_dim = InputDim) {
     PGGPM_ENSURE(input_dim > 0 && (InputDim == Eigen::Dynamic || input_dim == InputDim),
                  "kernel: input dimension %lld does not match the type's %d", static_cast<long long>(input_dim),
                  InputDim);
-    config.validate(input_dim);
-    alpha_ = static_cast<Scalar>(config.signal_variance);
+    SquaredExponentialConfig::validate(signal_variance, length_scales, input_dim);
+    signal_variance_ = signal_variance;
+    num_length_scales_ = length_scales.size();
+    length_scales_.setZero(input_dim);
+    length_scales_.head(num_length_scales_) = length_scales;
+    alpha_ = static_cast<Scalar>(signal_variance);
     half_inv_l2_.resize(input_dim);
     for (Eigen::Index d = 0; d < input_dim; ++d) {
-      const double l = config.length_scales.size() == 1 ? config.length_scales[0] : config.length_scales[d];
+      const double l = num_length_scales_ == 1 ? length_scales[0] : length_scales[d];
       half_inv_l2_[d] = static_cast<Scalar>(0.5 / (l * l));
     }
   }
 
   Eigen::Index input_dim() const { return half_inv_l2_.size(); }
-  const SquaredExponentialConfig& config() const { return config_; }
+  /// The parameters as a configuration (allocates its length-scale vector).
+  SquaredExponentialConfig config() const {
+    SquaredExponentialConfig c;
+    c.signal_variance = signal_variance_;
+    c.length_scales = length_scales_.head(num_length_scales_);
+    return c;
+  }
+  /// α as configured (double; signal_variance() is its Scalar value).
+  double signal_variance_parameter() const { return signal_variance_; }
+  /// The length-scales as given: one (isotropic) or one per input.
+  auto length_scales() const { return length_scales_.head(num_length_scales_); }
   Scalar signal_variance() const { return alpha_; }
   /// k(x, x) = α for every x.
   Scalar diagonal() const { return alpha_; }
@@ -101,12 +124,12 @@ class SquaredExponentialKernel {
   /// out[0] = ∂k/∂log α = k, out[1 + i] = ∂k/∂log l_i (one entry when isotropic).
   void gradient_log_hyper(const Eigen::Ref<const Input>& a, const Eigen::Ref<const Input>& b,
                           Eigen::Ref<Vector> out) const {
-    PGGPM_ENSURE(out.size() == 1 + config_.length_scales.size(), "kernel: gradient needs %lld entries, got %lld",
-                 static_cast<long long>(1 + config_.length_scales.size()), static_cast<long long>(out.size()));
+    PGGPM_ENSURE(out.size() == 1 + num_length_scales_, "kernel: gradient needs %lld entries, got %lld",
+                 static_cast<long long>(1 + num_length_scales_), static_cast<long long>(out.size()));
     const Scalar k = (*this)(a, b);
     out[0] = k;
     // ∂/∂log l of −(a−b)²/(2l²) is (a−b)²/l² = 2·(a−b)²·half_inv_l2.
-    const bool iso = config_.length_scales.size() == 1;
+    const bool iso = num_length_scales_ == 1;
     if (iso) out[1] = 0;
     for (Eigen::Index d = 0; d < input_dim(); ++d) {
       const Scalar t = 2 * (a[d] - b[d]) * (a[d] - b[d]) * half_inv_l2_[d];
@@ -118,7 +141,9 @@ class SquaredExponentialKernel {
   }
 
  private:
-  SquaredExponentialConfig config_;
+  double signal_variance_ = 1;
+  Eigen::Matrix<double, InputDim, 1> length_scales_;  // the first num_length_scales_ entries
+  Eigen::Index num_length_scales_ = 1;
   Scalar alpha_ = 1;
   Eigen::Matrix<Scalar, InputDim, 1> half_inv_l2_;
 };

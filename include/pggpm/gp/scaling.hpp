@@ -5,8 +5,8 @@
 // - Input scaling by s_d is exactly a length-scale l·s_d in dimension d (ARD): the offset
 //   cancels in x − x'. It makes one length-scale meaningful across inputs of different
 //   units (θ̇ ∈ [−8, 8] next to cos θ ∈ [−1, 1]); the ALD threshold ν and the budget then
-//   act on the scaled geometry (raw pendulum inputs with l = 7 keep only 18–80 of 2000
-//   points, facts.md §5.3; scaled inputs with l ≈ 1 keep hundreds).
+//   act on the scaled geometry (raw pendulum inputs with l = 7 keep only tens of 2000
+//   points, scaled inputs with l ≈ 1 hundreds).
 // - Target scaling: the offset is the GP's prior mean f0 (it matters: the model reverts
 //   to it away from the data); the scale leaves the predictive mean unchanged when all
 //   outputs share one kernel (the weights (K + σ²I)⁻¹ do not depend on it) but makes α

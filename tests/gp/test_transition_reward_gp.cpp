@@ -1,4 +1,4 @@
-#include "pggpm/gp/dynamics_model.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 
 namespace {
 
-using pggpm::gp::DynamicsModel;
-using pggpm::gp::DynamicsModelConfig;
+using pggpm::gp::TransitionRewardGP;
+using pggpm::gp::TransitionRewardGPConfig;
 using pggpm::gp::ScalingSource;
 using pggpm::gp::TransitionTarget;
 
@@ -41,18 +41,18 @@ Predictions predict(const Model& m, const Batch& b) {
   return p;
 }
 
-TEST(DynamicsModel, UnscaledNextStateModelIsTheTwoRawGPs) {
+TEST(TransitionRewardGP, UnscaledNextStateModelIsTheTwoRawGPs) {
   const Batch train = batch(300, 1), test = batch(50, 2);
-  DynamicsModelConfig c;
-  DynamicsModel<3, 1> model(c);
+  TransitionRewardGPConfig c;
+  TransitionRewardGP<3, 1> model(c);
   model.fit(train.s, train.a, train.r, train.next);
   pggpm::gp::SparseOnlineGP<3, 1> tgp(c.transition);
   pggpm::gp::SparseOnlineGP<3, 1, 1> rgp(c.reward);
   for (Eigen::Index i = 0; i < 300; ++i) {
     Eigen::Vector4d x;
     x << train.s.col(i), train.a.col(i);
-    tgp.add(x, train.next.col(i));
-    rgp.add(x, Eigen::Matrix<double, 1, 1>(train.r[i]));
+    ASSERT_FALSE(tgp.add(x, train.next.col(i)).refactorization_failed());
+    ASSERT_FALSE(rgp.add(x, Eigen::Matrix<double, 1, 1>(train.r[i])).refactorization_failed());
   }
   const Predictions p = predict(model, test);
   for (Eigen::Index i = 0; i < 50; ++i) {
@@ -70,15 +70,15 @@ TEST(DynamicsModel, UnscaledNextStateModelIsTheTwoRawGPs) {
 }
 
 // Input scaling by half-widths h_d is the length-scale l·h_d on raw inputs (scaling.hpp).
-TEST(DynamicsModel, InputBoundsScalingIsARDOnRawInputs) {
+TEST(TransitionRewardGP, InputBoundsScalingIsARDOnRawInputs) {
   const Batch train = batch(300, 3), test = batch(40, 4);
-  DynamicsModelConfig c;
+  TransitionRewardGPConfig c;
   c.transition.kernel.length_scales = Eigen::VectorXd::Constant(1, 1.5);
   c.transition.novelty_threshold = 1e-4;
   c.input_scaling = ScalingSource::kBounds;
   c.input_low = (Eigen::VectorXd(4) << -1, -1, -8, -2).finished();
   c.input_high = -c.input_low;
-  DynamicsModel<3, 1> model(c);
+  TransitionRewardGP<3, 1> model(c);
   model.fit(train.s, train.a, train.r, train.next);
   auto ard = c.transition;
   ard.kernel.length_scales = 1.5 * c.input_high;
@@ -86,7 +86,7 @@ TEST(DynamicsModel, InputBoundsScalingIsARDOnRawInputs) {
   for (Eigen::Index i = 0; i < 300; ++i) {
     Eigen::Vector4d x;
     x << train.s.col(i), train.a.col(i);
-    gp.add(x, train.next.col(i));
+    ASSERT_FALSE(gp.add(x, train.next.col(i)).refactorization_failed());
   }
   EXPECT_EQ(gp.size(), model.transition().size());
   const Predictions p = predict(model, test);
@@ -99,17 +99,17 @@ TEST(DynamicsModel, InputBoundsScalingIsARDOnRawInputs) {
   }
 }
 
-TEST(DynamicsModel, DeltaTargetsWithStatisticsFrozenAtTheFirstFit) {
+TEST(TransitionRewardGP, DeltaTargetsWithStatisticsFrozenAtTheFirstFit) {
   const Batch first = batch(200, 5), second = batch(200, 6), test = batch(30, 7);
-  DynamicsModelConfig c;
+  TransitionRewardGPConfig c;
   c.target = TransitionTarget::kDelta;
   c.input_scaling = ScalingSource::kStatistics;
   c.target_scaling = ScalingSource::kStatistics;
   c.transition.kernel.length_scales = Eigen::VectorXd::Constant(1, 2.0);
-  DynamicsModel<3, 1> model(c);
+  TransitionRewardGP<3, 1> model(c);
   EXPECT_FALSE(model.scaling_frozen());
   EXPECT_THROW(model.add(first.s.col(0), first.a.col(0), first.r[0], first.next.col(0)), pggpm::Error);
-  model.fit(first.s, first.a, first.r, first.next);
+  ASSERT_EQ(model.fit(first.s, first.a, first.r, first.next), 0);
   ASSERT_TRUE(model.scaling_frozen());
   const Eigen::MatrixXd delta = first.next - first.s;
   for (int d = 0; d < 3; ++d) {
@@ -119,7 +119,7 @@ TEST(DynamicsModel, DeltaTargetsWithStatisticsFrozenAtTheFirstFit) {
     EXPECT_NEAR(model.target_scaling().scale()[d], sd, 1e-14);
   }
   const auto frozen = model.target_scaling();
-  model.fit(second.s, second.a, second.r, second.next);
+  ASSERT_EQ(model.fit(second.s, second.a, second.r, second.next), 0);
   EXPECT_TRUE(model.target_scaling() == frozen);
   // next = s + offset + scale ∘ GP mean on the scaled input.
   const Predictions p = predict(model, test);
@@ -141,23 +141,42 @@ TEST(DynamicsModel, DeltaTargetsWithStatisticsFrozenAtTheFirstFit) {
   EXPECT_LT((rms.array() / naive.array()).maxCoeff(), 0.2) << rms.transpose() << " vs " << naive.transpose();
 }
 
-TEST(DynamicsModel, SaveLoadRoundTripsAndRefusesOtherChoices) {
+TEST(TransitionRewardGP, SaveLoadRoundTripsAndRefusesOtherChoices) {
   const Batch train = batch(150, 8), test = batch(20, 9);
-  DynamicsModelConfig c;
+  TransitionRewardGPConfig c;
   c.target = TransitionTarget::kDelta;
   c.target_scaling = ScalingSource::kStatistics;
-  DynamicsModel<3, 1> model(c);
-  model.fit(train.s, train.a, train.r, train.next);
+  TransitionRewardGP<3, 1> model(c);
+  ASSERT_EQ(model.fit(train.s, train.a, train.r, train.next), 0);
   const std::string rec = model.save();
-  DynamicsModel<3, 1> back(c);
+  TransitionRewardGP<3, 1> back(c);
   back.load(rec);
   EXPECT_EQ(back.save(), rec);
   const Predictions a = predict(model, test), b = predict(back, test);
   EXPECT_EQ(a.mean, b.mean);
   EXPECT_EQ(a.r, b.r);
-  DynamicsModel<3, 1> other;  // next-state targets, no scaling
+  TransitionRewardGP<3, 1> other;  // next-state targets, no scaling
   EXPECT_THROW(other.load(rec), pggpm::Error);
   EXPECT_THROW(back.load(rec.substr(0, rec.size() - 3)), pggpm::Error);
+}
+
+// A transition one GP refuses (here a reward beyond the reward GP's range) changes
+// neither GP: both samples are checked before either GP learns.
+TEST(TransitionRewardGP, AddRefusedByOnePartLeavesBothUnchanged) {
+  const Batch b = batch(3, 10);
+  TransitionRewardGP<3, 1> model;
+  ASSERT_EQ(model.add(b.s.col(0), b.a.col(0), b.r[0], b.next.col(0)).transition.outcome,
+            pggpm::gp::AddOutcome::kAdded);
+  const std::string before = model.save();
+  try {
+    (void)model.add(b.s.col(1), b.a.col(1), 1e300, b.next.col(1));
+    ADD_FAILURE() << "accepted a reward of 1e300";
+  } catch (const pggpm::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("target[0] = 1e+300"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(model.transition().stats().updates, 1u);
+  EXPECT_EQ(model.reward().stats().updates, 1u);
+  EXPECT_EQ(model.save(), before);
 }
 
 TEST(Scaling, BoundsMapToUnitBoxAndRejectEmptyRanges) {
