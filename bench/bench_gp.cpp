@@ -35,8 +35,7 @@ Eigen::MatrixXd random_inputs(Eigen::Index n, std::uint64_t seed) {
 }
 Eigen::MatrixXd targets(const Eigen::MatrixXd& X) {
   Eigen::MatrixXd Y(3, X.cols());
-  for (Eigen::Index i = 0; i < X.cols(); ++i)
-    Y.col(i) << std::sin(X(0, i)), std::cos(X(1, i)) * X(2, i), 0.1 * X(3, i);
+  for (Eigen::Index i = 0; i < X.cols(); ++i) Y.col(i) << std::sin(X(0, i)), std::cos(X(1, i)) * X(2, i), 0.1 * X(3, i);
   return Y;
 }
 

@@ -109,8 +109,7 @@ TEST(Cholesky, InverseDiagonalIsTheDiagonalOfTheInverse) {
   const Eigen::MatrixXd L = fresh_factor(A);
   Eigen::VectorXd diagonal(30), scratch(30);
   cholesky_inverse_diagonal(L, diagonal, scratch);
-  const Eigen::VectorXd want =
-      Eigen::LLT<Eigen::MatrixXd>(A).solve(Eigen::MatrixXd::Identity(30, 30)).diagonal();
+  const Eigen::VectorXd want = Eigen::LLT<Eigen::MatrixXd>(A).solve(Eigen::MatrixXd::Identity(30, 30)).diagonal();
   EXPECT_LT((diagonal - want).cwiseAbs().maxCoeff() / want.cwiseAbs().maxCoeff(), 1e-10);
 }
 

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "gp_reference.hpp"
-#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 
 namespace {
 

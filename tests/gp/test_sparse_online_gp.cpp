@@ -188,7 +188,7 @@ LD stress_error(GP& gp, const PendulumLikeData& data, const PendulumLikeData& te
 TEST(SparseOnlineGPStress, RobustStaysExactPastCondition1e10WhileThePaperRecursionDrifts) {
   const auto data = pendulum_like(2000, 5);
   const auto test = pendulum_like(200, 6);
-  SparseOnlineGPConfig c;  // paper kernel α = 1, l = 7
+  SparseOnlineGPConfig c;      // paper kernel α = 1, l = 7
   c.novelty_threshold = 1e-9;  // cond(K) ≈ 1e14 on the kept points
   c.non_novel = NonNovelPolicy::kDiscard;
   c.drift_check_interval = 0;  // the paper's recursion, untouched
@@ -252,8 +252,8 @@ void check_projected(UpdateMode mode, bool residual) {
   ASSERT_EQ(gp.size(), 25);
   EXPECT_EQ(gp.stats().projected, 375u);
   ReferenceKernel kernel(c.kernel.signal_variance, c.kernel.length_scales, 3);
-  const auto ref = projected_posterior(kernel, data.X.cast<LD>(), data.Y.cast<LD>(), 25, c.noise_variance,
-                                       VecL::Zero(2), residual);
+  const auto ref =
+      projected_posterior(kernel, data.X.cast<LD>(), data.Y.cast<LD>(), 25, c.noise_variance, VecL::Zero(2), residual);
   expect_matches(gp, ref, ref.mu, ref.sigma, test.X, 1e-8);
 }
 
@@ -454,13 +454,30 @@ TEST(SparseOnlineGPPolicy, RefusesTargetsBeyondTheArithmeticsRangeAndKeepsTheRes
 TEST(SparseOnlineGPPolicy, BudgetIsBoundedByTheMemoryItNeedsBeforeAllocating) {
   SparseOnlineGPConfig c;
   c.budget = 100000;  // 2 × 80 GB of K⁻¹ and Σ
-  expect_error([&] { pggpm::gp::SparseOnlineGP<3, 1> gp(c); }, {"budget 100000 would need 149.0 GiB", "limit is 8 GiB"});
+  expect_error([&] { pggpm::gp::SparseOnlineGP<3, 1> gp(c); },
+               {"budget 100000 would need 149.0 GiB", "limit is 8 GiB"});
   using Huge = pggpm::gp::SparseOnlineGP<Dyn, Dyn, Dyn>;
   expect_error([&] { Huge gp(SparseOnlineGPConfig{}, 3, 1, 100000); }, {"output 100000", "exceed the limit"});
 }
 
 // A failed allocation (here: below the model-size bound but above the process's address
 // space limit) is reported as a pggpm::Error naming the model's size.
+[[noreturn]] void allocate_beyond_the_address_space_limit() {
+  rlimit limit{};
+  getrlimit(RLIMIT_AS, &limit);
+  limit.rlim_cur = rlim_t(1) << 30;  // 1 GiB of address space
+  setrlimit(RLIMIT_AS, &limit);
+  SparseOnlineGPConfig c;
+  c.budget = 20000;  // 6 GiB
+  try {
+    pggpm::gp::SparseOnlineGP<3, 1> gp(c);
+  } catch (const pggpm::Error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    std::exit(3);
+  }
+  std::exit(0);
+}
+
 TEST(SparseOnlineGPPolicy, FailedAllocationBecomesAnError) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
@@ -469,23 +486,8 @@ TEST(SparseOnlineGPPolicy, FailedAllocationBecomesAnError) {
   GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
 #endif
 #endif
-  EXPECT_EXIT(
-      {
-        rlimit limit{};
-        getrlimit(RLIMIT_AS, &limit);
-        limit.rlim_cur = rlim_t(1) << 30;  // 1 GiB of address space
-        setrlimit(RLIMIT_AS, &limit);
-        SparseOnlineGPConfig c;
-        c.budget = 20000;  // 6 GiB
-        try {
-          pggpm::gp::SparseOnlineGP<3, 1> gp(c);
-        } catch (const pggpm::Error& e) {
-          std::fprintf(stderr, "%s\n", e.what());
-          std::exit(3);
-        }
-        std::exit(0);
-      },
-      ::testing::ExitedWithCode(3), "out of memory allocating a model of budget 20000");
+  EXPECT_EXIT(allocate_beyond_the_address_space_limit(), ::testing::ExitedWithCode(3),
+              "out of memory allocating a model of budget 20000");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -553,7 +555,8 @@ void expect_refused(const std::string& rec, const std::string& needle) {
 }
 
 TEST(SparseOnlineGPSave, RefusesTruncatedCorruptAndMismatchedRecords) {
-  const std::string good = pggpm::gp::save(trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop));
+  const std::string good =
+      pggpm::gp::save(trained<pggpm::gp::SparseOnlineGP<3, 1>>(UpdateMode::kCholesky, BudgetPolicy::kStop));
   std::string magic = good;
   magic[1] = 'X';
   expect_refused(magic, "wrong magic");
@@ -573,7 +576,6 @@ TEST(SparseOnlineGPSave, RefusesTruncatedCorruptAndMismatchedRecords) {
   pggpm::io::BinaryWriter other("NETW", 1);
   expect_refused(other.finish(), "wrong record type");
 }
-
 
 // Rewrites the checksum after a payload edit, so that only the edited field is wrong.
 std::string with_checksum(std::string rec) {
@@ -625,7 +627,6 @@ TEST(SparseOnlineGPSave, RefusesARecordWhoseBudgetWouldNeedTooMuchMemory) {
   std::memcpy(&rec[at], &budget, 8);
   expect_refused(with_checksum(rec), "budget 100000 would need");
 }
-
 
 // An automatic refactorisation that fails is reported in add()'s result. The record's
 // basis is edited so that two basis points coincide: K is singular, and the recursive

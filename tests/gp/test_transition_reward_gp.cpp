@@ -8,9 +8,9 @@
 
 namespace {
 
+using pggpm::gp::ScalingSource;
 using pggpm::gp::TransitionRewardGP;
 using pggpm::gp::TransitionRewardGPConfig;
-using pggpm::gp::ScalingSource;
 using pggpm::gp::TransitionTarget;
 
 struct Batch {
@@ -165,8 +165,7 @@ TEST(TransitionRewardGP, SaveLoadRoundTripsAndRefusesOtherChoices) {
 TEST(TransitionRewardGP, AddRefusedByOnePartLeavesBothUnchanged) {
   const Batch b = batch(3, 10);
   TransitionRewardGP<3, 1> model;
-  ASSERT_EQ(model.add(b.s.col(0), b.a.col(0), b.r[0], b.next.col(0)).transition.outcome,
-            pggpm::gp::AddOutcome::kAdded);
+  ASSERT_EQ(model.add(b.s.col(0), b.a.col(0), b.r[0], b.next.col(0)).transition.outcome, pggpm::gp::AddOutcome::kAdded);
   const std::string before = model.save();
   try {
     (void)model.add(b.s.col(1), b.a.col(1), 1e300, b.next.col(1));

@@ -93,8 +93,7 @@ class SquaredExponentialKernel {
   }
 
   /// out[i] = k(points.row(i), x) for the first out.size() rows. Allocation-free.
-  void column(const Eigen::Ref<const Points>& points, const Eigen::Ref<const Input>& x,
-              Eigen::Ref<Vector> out) const {
+  void column(const Eigen::Ref<const Points>& points, const Eigen::Ref<const Input>& x, Eigen::Ref<Vector> out) const {
     PGGPM_ASSERT(points.rows() == out.size() && points.cols() == input_dim());
     if (out.size() == 0) return;
     out.setZero();
@@ -133,10 +132,8 @@ class SquaredExponentialKernel {
     if (iso) out[1] = 0;
     for (Eigen::Index d = 0; d < input_dim(); ++d) {
       const Scalar t = 2 * (a[d] - b[d]) * (a[d] - b[d]) * half_inv_l2_[d];
-      if (iso)
-        out[1] += k * t;
-      else
-        out[1 + d] = k * t;
+      if (iso) out[1] += k * t;
+      else out[1 + d] = k * t;
     }
   }
 

@@ -78,8 +78,7 @@ template <class GP>
 struct SparseOnlineGPRecord;  // gp/sparse_online_gp_io.hpp
 }
 
-template <int StateDim, int ActionDim, int OutputDim = StateDim, class Scalar_ = double,
-          int MaxBudget = Eigen::Dynamic>
+template <int StateDim, int ActionDim, int OutputDim = StateDim, class Scalar_ = double, int MaxBudget = Eigen::Dynamic>
 class SparseOnlineGP {
  public:
   using Scalar = Scalar_;
@@ -87,14 +86,15 @@ class SparseOnlineGP {
   static constexpr int kInputDim =
       (StateDim == Eigen::Dynamic || ActionDim == Eigen::Dynamic) ? Eigen::Dynamic : StateDim + ActionDim;
   static constexpr int kMaxBudget = MaxBudget;
-  static_assert(MaxBudget == Eigen::Dynamic || (MaxBudget >= 1 && kInputDim != Eigen::Dynamic && OutputDim != Eigen::Dynamic),
+  static_assert(MaxBudget == Eigen::Dynamic ||
+                    (MaxBudget >= 1 && kInputDim != Eigen::Dynamic && OutputDim != Eigen::Dynamic),
                 "a fixed MaxBudget needs fixed dimensions");
   using Kernel = SquaredExponentialKernel<kInputDim, Scalar>;
   using Input = Eigen::Matrix<Scalar, kInputDim, 1>;
   using State = Eigen::Matrix<Scalar, StateDim, 1>;
   using Action = Eigen::Matrix<Scalar, ActionDim, 1>;
   using Output = Eigen::Matrix<Scalar, OutputDim, 1>;
-  using InputBatch = Eigen::Matrix<Scalar, kInputDim, Eigen::Dynamic>;    // one input per column
+  using InputBatch = Eigen::Matrix<Scalar, kInputDim, Eigen::Dynamic>;   // one input per column
   using OutputBatch = Eigen::Matrix<Scalar, OutputDim, Eigen::Dynamic>;  // one output per column
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
@@ -184,7 +184,8 @@ class SparseOnlineGP {
 
   /// add() over the columns of xs / ys in order. Returns the number of automatic
   /// refactorisations that failed (0 when the model stayed usable).
-  [[nodiscard]] Eigen::Index add_batch(const Eigen::Ref<const InputBatch>& xs, const Eigen::Ref<const OutputBatch>& ys) {
+  [[nodiscard]] Eigen::Index add_batch(const Eigen::Ref<const InputBatch>& xs,
+                                       const Eigen::Ref<const OutputBatch>& ys) {
     PGGPM_ENSURE(xs.cols() == ys.cols(), "SparseOnlineGP::add_batch: %lld inputs but %lld targets",
                  static_cast<long long>(xs.cols()), static_cast<long long>(ys.cols()));
     Eigen::Index failed = 0;
@@ -246,8 +247,7 @@ class SparseOnlineGP {
   }
 
   /// predict() with the input given as its state and action parts.
-  template <class S, class A,
-            std::enable_if_t<S::ColsAtCompileTime == 1 && A::ColsAtCompileTime == 1, int> = 0>
+  template <class S, class A, std::enable_if_t<S::ColsAtCompileTime == 1 && A::ColsAtCompileTime == 1, int> = 0>
   Scalar predict(const Eigen::MatrixBase<S>& s, const Eigen::MatrixBase<A>& a, Eigen::Ref<Output> mean) const {
     join(s, a, xtmp_);
     return predict(xtmp_, mean);
@@ -440,9 +440,7 @@ class SparseOnlineGP {
   auto cov(Eigen::Index m) { return cov_.topLeftCorner(m, m); }
   auto cov(Eigen::Index m) const { return cov_.topLeftCorner(m, m); }
 
-  Scalar pivot_floor(Eigen::Index m) const {
-    return detail::pivot_floor(m, kernel_.diagonal() + inverse_.jitter());
-  }
+  Scalar pivot_floor(Eigen::Index m) const { return detail::pivot_floor(m, kernel_.diagonal() + inverse_.jitter()); }
 
   // x = [s; a] into a contiguous input.
   template <class S, class A>
@@ -593,14 +591,14 @@ class SparseOnlineGP {
   Scalar noise_ = 0;
   SparseOnlineGPStats stats_;
   Output prior_mean_;
-  StoredBasis basis_;  // cap × d
-  StoredMean mean_;    // μ − f0                                   (cap × D)
-  StoredMatrix cov_;   // Σ (lower triangle, cap × cap)
+  StoredBasis basis_;                               // cap × d
+  StoredMean mean_;                                 // μ − f0                                   (cap × D)
+  StoredMatrix cov_;                                // Σ (lower triangle, cap × cap)
   detail::GramInverse<Scalar, kCapacity> inverse_;  // K⁻¹ as L or Q (cap × cap)
-  StoredVector k_, c_, h_, q_;         // add(): k, the solve's scratch, Σq, q = K⁻¹k
-  mutable StoredVector pk_, pc_, pq_;  // predict(): k, the solve's scratch, q
-  mutable Input xtmp_;                 // a basis row or a joined [s; a] as a contiguous input
-  Input xin_;                          // add(s, a, y)'s joined input
+  StoredVector k_, c_, h_, q_;                      // add(): k, the solve's scratch, Σq, q = K⁻¹k
+  mutable StoredVector pk_, pc_, pq_;               // predict(): k, the solve's scratch, q
+  mutable Input xtmp_;                              // a basis row or a joined [s; a] as a contiguous input
+  Input xin_;                                       // add(s, a, y)'s joined input
   mutable Output yhat_, err_;
   mutable StoredMean alpha_;  // K⁻¹(μ − f0), valid while alpha_fresh_
   mutable bool alpha_fresh_ = true;

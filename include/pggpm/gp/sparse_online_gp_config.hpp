@@ -112,7 +112,8 @@ struct SparseOnlineGPSettings {
     PGGPM_ENSURE(bytes <= kMaxModelBytes,
                  "SparseOnlineGP: budget %lld would need %.1f GiB (K⁻¹ and Σ hold (budget + 1)² entries each); "
                  "the limit is %.0f GiB",
-                 static_cast<long long>(budget), bytes / (1024.0 * 1024 * 1024), kMaxModelBytes / (1024.0 * 1024 * 1024));
+                 static_cast<long long>(budget), bytes / (1024.0 * 1024 * 1024),
+                 kMaxModelBytes / (1024.0 * 1024 * 1024));
     PGGPM_ENSURE(static_cast<unsigned>(mode) <= 1 && static_cast<unsigned>(non_novel) <= 1 &&
                      static_cast<unsigned>(budget_full) <= 1,
                  "SparseOnlineGP: unknown mode or policy");

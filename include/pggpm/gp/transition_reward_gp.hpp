@@ -68,7 +68,7 @@ class TransitionRewardGP {
   };
 
   explicit TransitionRewardGP(const TransitionRewardGPConfig& config = {}, Eigen::Index state_dim = StateDim,
-                         Eigen::Index action_dim = ActionDim)
+                              Eigen::Index action_dim = ActionDim)
       : config_(config),
         transition_(config.transition, state_dim, action_dim, state_dim),
         reward_(config.reward, state_dim, action_dim, 1),
@@ -85,8 +85,9 @@ class TransitionRewardGP {
       input_scaling_ = InputScaling::from_bounds(config.input_low, config.input_high);
     }
     if (config.target_scaling == ScalingSource::kBounds) {
-      PGGPM_ENSURE(config.target_low.size() == state_dim, "TransitionRewardGP: target bounds need %lld entries, got %lld",
-                   static_cast<long long>(state_dim), static_cast<long long>(config.target_low.size()));
+      PGGPM_ENSURE(config.target_low.size() == state_dim,
+                   "TransitionRewardGP: target bounds need %lld entries, got %lld", static_cast<long long>(state_dim),
+                   static_cast<long long>(config.target_low.size()));
       target_scaling_ = TargetScaling::from_bounds(config.target_low, config.target_high);
       reward_scaling_ = RewardScaling::from_bounds(Eigen::VectorXd::Constant(1, config.reward_low),
                                                    Eigen::VectorXd::Constant(1, config.reward_high));
@@ -124,12 +125,13 @@ class TransitionRewardGP {
   /// changes, so a refused transition leaves the model as it was. Allocation-free.
   Outcomes add(const Eigen::Ref<const State>& s, const Eigen::Ref<const Action>& a, Scalar r,
                const Eigen::Ref<const State>& next) {
-    PGGPM_ENSURE(frozen_, "TransitionRewardGP::add: statistics scaling is not frozen yet (call fit() or freeze_scaling())");
-    PGGPM_ENSURE(s.size() == state_dim() && a.size() == action_dim() && next.size() == state_dim(),
-                 "TransitionRewardGP::add: state %lld, action %lld, next state %lld entries (expected %lld, %lld, %lld)",
-                 static_cast<long long>(s.size()), static_cast<long long>(a.size()),
-                 static_cast<long long>(next.size()), static_cast<long long>(state_dim()),
-                 static_cast<long long>(action_dim()), static_cast<long long>(state_dim()));
+    PGGPM_ENSURE(frozen_,
+                 "TransitionRewardGP::add: statistics scaling is not frozen yet (call fit() or freeze_scaling())");
+    PGGPM_ENSURE(
+        s.size() == state_dim() && a.size() == action_dim() && next.size() == state_dim(),
+        "TransitionRewardGP::add: state %lld, action %lld, next state %lld entries (expected %lld, %lld, %lld)",
+        static_cast<long long>(s.size()), static_cast<long long>(a.size()), static_cast<long long>(next.size()),
+        static_cast<long long>(state_dim()), static_cast<long long>(action_dim()), static_cast<long long>(state_dim()));
     scaled_input(s, a);
     y_ = next;
     if (config_.target == TransitionTarget::kDelta) y_ -= s;
@@ -162,8 +164,8 @@ class TransitionRewardGP {
     const Eigen::Index B = states.cols();
     check_batch(states, actions, next_mean, reward_mean.size(), "predict");
     PGGPM_ENSURE(next_variance.rows() == state_dim() && next_variance.cols() == B && reward_variance.size() == B,
-                 "TransitionRewardGP::predict: variance outputs must be %lldx%lld and %lld", static_cast<long long>(state_dim()),
-                 static_cast<long long>(B), static_cast<long long>(B));
+                 "TransitionRewardGP::predict: variance outputs must be %lldx%lld and %lld",
+                 static_cast<long long>(state_dim()), static_cast<long long>(B), static_cast<long long>(B));
     for (Eigen::Index i = 0; i < B; ++i) {
       scaled_input(states.col(i), actions.col(i));
       const Scalar v = transition_.predict(x_, y_);
@@ -212,12 +214,12 @@ class TransitionRewardGP {
   void load(std::string_view record) {
     io::BinaryReader r(record, kTag, kVersion, "transition-reward model");
     const auto target = r.pod<std::uint8_t>(), in = r.pod<std::uint8_t>(), out = r.pod<std::uint8_t>();
-    PGGPM_ENSURE(target == static_cast<std::uint8_t>(config_.target) &&
-                     in == static_cast<std::uint8_t>(config_.input_scaling) &&
-                     out == static_cast<std::uint8_t>(config_.target_scaling),
-                 "transition-reward model: stored target/scaling choices (%u, %u, %u) differ from this model's (%u, %u, %u)",
-                 unsigned(target), unsigned(in), unsigned(out), unsigned(config_.target),
-                 unsigned(config_.input_scaling), unsigned(config_.target_scaling));
+    PGGPM_ENSURE(
+        target == static_cast<std::uint8_t>(config_.target) && in == static_cast<std::uint8_t>(config_.input_scaling) &&
+            out == static_cast<std::uint8_t>(config_.target_scaling),
+        "transition-reward model: stored target/scaling choices (%u, %u, %u) differ from this model's (%u, %u, %u)",
+        unsigned(target), unsigned(in), unsigned(out), unsigned(config_.target), unsigned(config_.input_scaling),
+        unsigned(config_.target_scaling));
     TransitionRewardGP tmp(*this);
     tmp.frozen_ = r.boolean();
     tmp.input_scaling_.load(r);
@@ -244,15 +246,15 @@ class TransitionRewardGP {
   template <class S, class A, class N>
   void check_batch(const S& states, const A& actions, const N& next, Eigen::Index rewards, const char* what) const {
     const Eigen::Index B = states.cols();
-    PGGPM_ENSURE(states.rows() == state_dim() && actions.rows() == action_dim() && next.rows() == state_dim() &&
-                     actions.cols() == B && next.cols() == B && rewards == B,
-                 "TransitionRewardGP::%s: states %lldx%lld, actions %lldx%lld, next %lldx%lld, rewards %lld do not match "
-                 "(state %lld, action %lld)",
-                 what, static_cast<long long>(states.rows()), static_cast<long long>(B),
-                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
-                 static_cast<long long>(next.rows()), static_cast<long long>(next.cols()),
-                 static_cast<long long>(rewards), static_cast<long long>(state_dim()),
-                 static_cast<long long>(action_dim()));
+    PGGPM_ENSURE(
+        states.rows() == state_dim() && actions.rows() == action_dim() && next.rows() == state_dim() &&
+            actions.cols() == B && next.cols() == B && rewards == B,
+        "TransitionRewardGP::%s: states %lldx%lld, actions %lldx%lld, next %lldx%lld, rewards %lld do not match "
+        "(state %lld, action %lld)",
+        what, static_cast<long long>(states.rows()), static_cast<long long>(B), static_cast<long long>(actions.rows()),
+        static_cast<long long>(actions.cols()), static_cast<long long>(next.rows()),
+        static_cast<long long>(next.cols()), static_cast<long long>(rewards), static_cast<long long>(state_dim()),
+        static_cast<long long>(action_dim()));
   }
 
   TransitionRewardGPConfig config_;

@@ -250,9 +250,7 @@ class GramInverse {
   }
 
   /// Raises the jitter ×10 (from 1e-10·k** when 0), for a refactorisation retry.
-  void raise_jitter(Scalar kss) {
-    s_.jitter = s_.jitter > 0 ? s_.jitter * 10 : static_cast<Scalar>(1e-10) * kss;
-  }
+  void raise_jitter(Scalar kss) { s_.jitter = s_.jitter > 0 ? s_.jitter * 10 : static_cast<Scalar>(1e-10) * kss; }
   Scalar jitter() const { return s_.jitter; }
   void set_jitter(Scalar jitter) { s_.jitter = jitter; }
   UpdateMode mode() const { return mode_; }
