@@ -32,7 +32,7 @@ int main() {
     const auto step = env.step(a);
     model.predict(x, mean);
     last_error = (mean - step.observation).norm();
-    model.add(x, step.observation);
+    if (model.add(x, step.observation).refactorization_failed()) return 4;
     obs = step.observation;
   }
   std::printf("pggpm %s: consumer ok, basis %ld, last one-step error %.2e\n", pggpm::version_string(),
