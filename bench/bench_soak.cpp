@@ -91,14 +91,14 @@ void BM_SoakGPReplace1000(benchmark::State& state) {
   }
   Eigen::Vector4d x;
   Eigen::Matrix<double, 3, 1> y;
-  std::int64_t done = 0, failed = 0;
+  std::int64_t done = 0, failed = 0, refactorizations_failed = 0;
   double max_inverse = 0, max_mean = 0;
   long rss0 = -1, rss_growth = 0;
   const std::int64_t every = 100000;
   for (auto _ : state) {
     draw(x);
     y << std::sin(x[0]), std::cos(x[1]) * x[2], 0.1 * x[3];
-    gp.add(x, y);
+    refactorizations_failed += gp.add(x, y).refactorization_failed() ? 1 : 0;
     ++done;
     if (done % every == 0 || done == state.max_iterations) {
       state.PauseTiming();
@@ -118,6 +118,7 @@ void BM_SoakGPReplace1000(benchmark::State& state) {
   state.SetItemsProcessed(done);
   state.counters["updates"] = static_cast<double>(done);
   state.counters["nan_checks_failed"] = static_cast<double>(failed);
+  state.counters["refactorizations_failed"] = static_cast<double>(refactorizations_failed);
   state.counters["max_inverse_drift"] = max_inverse;
   state.counters["max_mean_drift"] = max_mean;
   state.counters["rss_growth_kb"] = static_cast<double>(rss_growth);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -15,6 +16,7 @@
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/sparse_online_gp_io.hpp"
 #include "pggpm/io/binary.hpp"
 #include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/rl/ddpg.hpp"
@@ -60,9 +62,12 @@ const std::vector<Source>& sources() {
       for (int i = 0; i < 30; ++i) {
         Eigen::Vector4d x;
         for (int k = 0; k < 4; ++k) x[k] = rng.uniform(-3.0, 3.0);
-        g.add(x, x.head<3>() * 0.5);
+        if (g.add(x, x.head<3>() * 0.5).refactorization_failed()) std::abort();
       }
-      s.push_back({"gp", g.save(), [gc](std::string_view r) { gp::SparseOnlineGP<3, 1>(gc).load(r); }, ""});
+      s.push_back({"gp", gp::save(g), [gc](std::string_view r) {
+                     gp::SparseOnlineGP<3, 1> target(gc);
+                     gp::load(target, r);
+                   }, ""});
     }
     {
       rl::ReplayBuffer<float> b(3, 1, 50);
