@@ -1,4 +1,3 @@
-pggpm_add_test(test_envs_gym_seeding test_gym_seeding.cpp)
 pggpm_add_test(test_envs_pendulum test_pendulum.cpp)
 pggpm_add_test(test_envs_pendulum_replay test_pendulum_replay.cpp)
 pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)

@@ -1,5 +1,5 @@
-// Pendulum unit tests. Expected values come from gymnasium 1.4.0 as quoted in
-// reference/facts.md §1.8 and pendulum.py's docstring, from mathematical identities, or
+// Pendulum unit tests. Expected values come from gymnasium 1.4.0 (values it printed, and
+// pendulum.py's docstring), from mathematical identities, or
 // from a second run of the environment (determinism, save/load); the recorded
 // trajectories are replayed in test_pendulum_replay.cpp.
 #include "pggpm/envs/pendulum.hpp"
@@ -53,23 +53,7 @@ TEST(Pendulum, StepResultDoneIsTerminatedOrTruncated) {
 }
 
 // ----------------------------------------------------------------------------------------
-// Seeding (facts.md §1.8, gymnasium's pendulum.py docstring).
-TEST(Pendulum, SeededResetsMatchGymnasiumGoldenValues) {
-  Pendulum env;
-  env.reset(0);
-  EXPECT_EQ(env.state()(0), 0.86055566142468631);
-  EXPECT_EQ(env.state()(1), -0.46042657247225938);
-  env.reset(1);
-  EXPECT_EQ(env.state()(0), 0.074277458623644321);
-  EXPECT_EQ(env.state()(1), 0.90092739265187061);
-  env.reset(42);
-  EXPECT_EQ(env.state()(0), 1.7213166190998059);
-  EXPECT_EQ(env.state()(1), -0.12224312049589536);
-  env.reset();  // continues seed 42's stream
-  EXPECT_EQ(env.state()(0), 2.2531371815723604);
-  EXPECT_EQ(env.state()(1), 0.39473605811872781);
-}
-
+// Seeding. Seeded resets against gymnasium's recorded ones: test_pendulum_replay.cpp.
 TEST(Pendulum, DocstringResetOfSeed123) {
   Pendulum env;
   const Pendulum::Observation obs = env.reset(123);
@@ -85,18 +69,21 @@ TEST(Pendulum, UnseededFirstResetIsDeterministicAndEqualsSeedZero) {
   a.reset();
   b.reset();
   EXPECT_EQ(a.state(), b.state());
-  EXPECT_EQ(a.state()(0), 0.86055566142468631);  // gymnasium's reset(seed=0)
-  EXPECT_EQ(a.state()(1), -0.46042657247225938);
+  Pendulum seeded;
+  seeded.reset(0);  // gymnasium's reset(seed=0), replayed against the fixture elsewhere
+  EXPECT_EQ(a.state(), seeded.state());
   EXPECT_EQ(Pendulum::kDefaultSeed, 0u);
 }
 
 TEST(Pendulum, ReseedingRestartsTheStream) {
   Pendulum env;
   env.reset(42);
+  const Eigen::Vector2d first = env.state();
   env.reset();
   const Eigen::Vector2d second = env.state();
+  EXPECT_NE(first, second);
   env.reset(42);
-  EXPECT_EQ(env.state()(0), 1.7213166190998059);
+  EXPECT_EQ(env.state(), first);
   env.reset();
   EXPECT_EQ(env.state(), second);
 }
@@ -112,7 +99,7 @@ TEST(Pendulum, StepsDoNotConsumeTheGenerator) {
 }
 
 // ----------------------------------------------------------------------------------------
-// Dynamics (facts.md §1.8 deterministic trajectory; float32 actions there, all exactly
+// Dynamics (a deterministic trajectory printed by gymnasium 1.4.0; float32 actions there, all exactly
 // representable, so only the 0.001·u² term differs, by < 3e-10).
 TEST(Pendulum, TrajectoryFromTheTopMatchesGymnasium) {
   Pendulum env;

@@ -16,7 +16,7 @@ using pggpm::gp::NonNovelPolicy;
 using pggpm::gp::SparseOnlineGPConfig;
 using pggpm::gp::UpdateMode;
 
-using Guard = pggpm::testing::NoMallocScope;
+using Guard = pggpm::test::NoMallocScope;
 
 template <class GP>
 void run(UpdateMode mode, BudgetPolicy policy, NonNovelPolicy non_novel) {
@@ -105,14 +105,6 @@ TEST(GPNoMalloc, DynamicsModelAddAndPredict) {
 }
 
 // The guard is live: an allocation under it is caught.
-TEST(GPNoMalloc, GuardCatchesAnAllocation) {
-  EXPECT_DEATH(
-      {
-        Guard guard;
-        Eigen::VectorXd v(1000);
-        v.setZero();
-      },
-      "");
-}
+TEST(GPNoMalloc, GuardCatchesAnAllocation) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
 
 }  // namespace

@@ -1,14 +1,11 @@
 // FrozenPolicy: equals the DDPG actor, round-trips bit for bit, refuses bad records with
 // a status, and act() allocates nothing (Eigen's guard and a counting operator new).
-// Eigen checks its malloc guard with eigen_assert, which NDEBUG (Release) compiles out:
-// keep it on, before any Eigen header.
-#undef NDEBUG
-#define EIGEN_RUNTIME_NO_MALLOC
+#include "no_malloc.hpp"  // first: the guard, live in Release too
+
 #include "pggpm/nn/frozen_policy.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -19,38 +16,7 @@
 #include "pggpm/nn/init.hpp"
 #include "pggpm/rl/ddpg.hpp"
 
-// Every heap allocation of this program is counted, so act() can be shown to make none
-// (Eigen's guard sees only Eigen's own allocations). The replacements pair malloc/free
-// themselves; GCC cannot see that through inlining and warns of a mismatch.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  ++g_allocations;
-  const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  const std::size_t al = static_cast<std::size_t>(a);
-  return std::aligned_alloc(al, (n + al - 1) / al * al);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "counting_allocator.hpp"  // every operator new of this program is counted
 
 #ifdef PGGPM_EXPECT_NATIVE_LANES  // the SSE build of this file (tests/nn/CMakeLists.txt)
 static_assert(pggpm::nn::detail::kMatVecNativeLanes == PGGPM_EXPECT_NATIVE_LANES, "wrong kernel width");
@@ -280,9 +246,9 @@ TEST(FrozenPolicy, CallerOwnedStorage) {
   EXPECT_FALSE(FrozenPolicy::from_record(record, aligned + 1, need, &status).has_value());
   EXPECT_EQ(status, PolicyStatus::kStorageMisaligned);
   EXPECT_FALSE(FrozenPolicy::from_record(record, nullptr, need, &status).has_value());
-  const long before = g_allocations.load();
+  const long before = test::allocation_count();
   auto placed = FrozenPolicy::from_record(record, aligned, need, &status);
-  EXPECT_EQ(g_allocations.load(), before) << "loading into caller storage allocated";
+  EXPECT_EQ(test::allocation_count(), before) << "loading into caller storage allocated";
   ASSERT_TRUE(placed.has_value()) << policy_status_name(status);
   EXPECT_FALSE(placed->owns_storage());
   const Vf s(Eigen::Vector3f(0.5f, -0.2f, 1.5f));
@@ -418,20 +384,12 @@ TEST(FrozenPolicyRecord, BadTrainingSideInputIsRejected) {
 
 // ---- allocation-free act -----------------------------------------------------------
 
-TEST(FrozenPolicyNoMalloc, GuardIsActiveAndFires) {
-  Eigen::internal::set_is_malloc_allowed(false);
-  EXPECT_FALSE(Eigen::internal::is_malloc_allowed());
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_DEATH(
-      {
-        Eigen::internal::set_is_malloc_allowed(false);
-        Vf v(1000);
-        v.setZero();
-      },
-      "");
-  const long before = g_allocations.load();
+TEST(FrozenPolicyNoMalloc, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
+
+TEST(FrozenPolicyNoMalloc, CounterSeesOperatorNew) {
+  const long before = test::allocation_count();
   { std::vector<int> v(10); }
-  EXPECT_EQ(g_allocations.load(), before + 1) << "the allocation counter must see operator new";
+  EXPECT_EQ(test::allocation_count(), before + 1) << "the allocation counter must see operator new";
 }
 
 TEST(FrozenPolicyNoMalloc, ActAllocatesNothing) {
@@ -443,17 +401,18 @@ TEST(FrozenPolicyNoMalloc, ActAllocatesNothing) {
   Eigen::Matrix<float, 1, 1> fixed;
   float raw[1];
   const Eigen::Vector3f fixed_obs(0.3f, 0.2f, -1.0f);
-  const long before = g_allocations.load();
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int k = 0; k < 3; ++k) {
-    policy.act(s.data(), raw);
-    EXPECT_TRUE(policy.act(s, a));
-    EXPECT_TRUE(policy.act(fixed_obs, fixed));
-    EXPECT_TRUE(policy.act(Eigen::Map<const Vf>(s.data(), 3), Eigen::Map<Vf>(raw, 1)));
-    EXPECT_FALSE(policy.act(s.head(2), a));  // wrong size: refused, nothing written
+  const long before = test::allocation_count();
+  {
+    test::NoMallocScope guard;
+    for (int k = 0; k < 3; ++k) {
+      policy.act(s.data(), raw);
+      EXPECT_TRUE(policy.act(s, a));
+      EXPECT_TRUE(policy.act(fixed_obs, fixed));
+      EXPECT_TRUE(policy.act(Eigen::Map<const Vf>(s.data(), 3), Eigen::Map<Vf>(raw, 1)));
+      EXPECT_FALSE(policy.act(s.head(2), a));  // wrong size: refused, nothing written
+    }
   }
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(test::allocation_count(), before);
   EXPECT_TRUE(std::isfinite(a[0]));
   EXPECT_EQ(raw[0], a[0]);
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "gradient_check.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/nn/init.hpp"
 
@@ -17,8 +18,6 @@ Md random_matrix(Pcg64& rng, Eigen::Index r, Eigen::Index c, double scale = 1.0)
     for (Eigen::Index i = 0; i < r; ++i) m(i, j) = rng.uniform(-scale, scale);
   return m;
 }
-
-double relative_error(const Vd& g, const Vd& h) { return (g - h).norm() / std::max((g + h).norm(), 1e-300); }
 
 // L(θ, x) = Σ R ⊙ net(x): ∂L/∂output = R.
 double loss(MLP<double>& net, const Md& x, const Md& r) { return (net.forward(x).array() * r.array()).sum(); }
@@ -38,28 +37,12 @@ void check_gradients(const MLPShape& shape, int batch, std::uint64_t seed) {
   net.backward(r, dx);
   const Vd analytic = net.gradient();
 
-  const double h = 1e-6;
-  Vd numeric(net.parameter_count());
-  for (Eigen::Index i = 0; i < net.parameter_count(); ++i) {
-    const double keep = net.parameters()[i];
-    net.parameters()[i] = keep + h;
-    const double up = loss(net, x, r);
-    net.parameters()[i] = keep - h;
-    const double down = loss(net, x, r);
-    net.parameters()[i] = keep;
-    numeric[i] = (up - down) / (2 * h);
-  }
-  EXPECT_LT(relative_error(analytic, numeric), 1e-6) << "parameters";
+  const Vd numeric = test::central_differences(net.parameters(), [&] { return loss(net, x, r); });
+  EXPECT_LT(test::relative_error(analytic, numeric), 1e-6) << "parameters";
 
-  Md numeric_dx(net.input_dim(), batch);
-  for (Eigen::Index j = 0; j < batch; ++j)
-    for (Eigen::Index i = 0; i < net.input_dim(); ++i) {
-      Md xp = x, xm = x;
-      xp(i, j) += h;
-      xm(i, j) -= h;
-      numeric_dx(i, j) = (loss(net, xp, r) - loss(net, xm, r)) / (2 * h);
-    }
-  EXPECT_LT(relative_error(dx.reshaped(), numeric_dx.reshaped()), 1e-6) << "input";
+  Md xp = x;
+  const Vd numeric_dx = test::central_differences(xp, [&] { return loss(net, xp, r); });
+  EXPECT_LT(test::relative_error(dx.reshaped(), numeric_dx), 1e-6) << "input";
 }
 
 TEST(MLPGradient, SingleLayerIdentity) { check_gradients({{4, 3}, Activation::kIdentity, Activation::kIdentity}, 5, 1); }

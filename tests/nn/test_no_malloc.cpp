@@ -21,17 +21,18 @@ void run(int batch) {
   initialize(net, rng);
   Adam<Scalar> adam(net.parameter_count(), {1e-3, 0.9, 0.999, 1e-8, 1e-4, 1.0});
   Matrix x = Matrix::Random(4, batch), dy = Matrix::Random(1, batch), dx(4, batch);
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int rep = 0; rep < 2; ++rep) {
-    net.zero_gradient();
-    net.forward(x);
-    net.backward(dy, dx);
-    net.backward(dy);
-    net.backward(dy, dx, false);
-    adam.step(net.parameters(), net.gradient());
-    target.soft_update_from(net, Scalar(0.005));
+  {
+    test::NoMallocScope guard;
+    for (int rep = 0; rep < 2; ++rep) {
+      net.zero_gradient();
+      net.forward(x);
+      net.backward(dy, dx);
+      net.backward(dy);
+      net.backward(dy, dx, false);
+      adam.step(net.parameters(), net.gradient());
+      target.soft_update_from(net, Scalar(0.005));
+    }
   }
-  Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(net.parameters().allFinite());
   EXPECT_TRUE(dx.allFinite());
 }
@@ -42,12 +43,8 @@ TEST(NoMalloc, FloatBatch256) { run<float>(256); }
 TEST(NoMalloc, DoubleBatch64) { run<double>(64); }
 TEST(NoMalloc, DoubleBatch256) { run<double>(256); }
 
-TEST(NoMalloc, GuardIsActive) {
-  // The guard must be live in this build, or the tests above prove nothing.
-  Eigen::internal::set_is_malloc_allowed(false);
-  EXPECT_FALSE(Eigen::internal::is_malloc_allowed());
-  Eigen::internal::set_is_malloc_allowed(true);
-}
+// The guard must be live in this build, or the tests above prove nothing.
+TEST(NoMalloc, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
 
 }  // namespace
 }  // namespace pggpm::nn

@@ -25,16 +25,17 @@ void run(int batch_size) {
   OrnsteinUhlenbeckNoise ou(Eigen::VectorXd::Constant(1, 0.2));
   Eigen::Vector3d s(1, 0, 0);
   Eigen::Matrix<double, 1, 1> a, n;
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int rep = 0; rep < 3; ++rep) {
-    replay.add(s, a.setZero(), -1.0, s, false);
-    sample_mixed<Scalar>(replay, nullptr, 0.0, rng, batch);
-    agent.update(batch);
-    agent.act(s, a);
-    gaussian.sample(rng, n);
-    ou.sample(rng, n);
+  {
+    test::NoMallocScope guard;
+    for (int rep = 0; rep < 3; ++rep) {
+      replay.add(s, a.setZero(), -1.0, s, false);
+      sample_mixed<Scalar>(replay, nullptr, 0.0, rng, batch);
+      agent.update(batch);
+      agent.act(s, a);
+      gaussian.sample(rng, n);
+      ou.sample(rng, n);
+    }
   }
-  Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(std::isfinite(a[0]));
   EXPECT_EQ(agent.updates(), 3u);
 }
@@ -42,6 +43,9 @@ void run(int batch_size) {
 TEST(NoMalloc, DDPGFloat64) { run<float>(64); }
 TEST(NoMalloc, DDPGFloat256) { run<float>(256); }
 TEST(NoMalloc, DDPGDouble64) { run<double>(64); }
+
+// The guard must be live in this build, or the tests above prove nothing.
+TEST(NoMalloc, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
 
 }  // namespace
 }  // namespace pggpm::rl

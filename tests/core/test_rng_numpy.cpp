@@ -1,19 +1,21 @@
 // pggpm::SeedSequence / Pcg64 against values recorded from NumPy 2.3.4
 // (data/reference/numpy_pcg64.csv, written by tools/record_pendulum_fixtures.py):
 // the entropy pool, generate_state, the PCG64 state after seeding, the first 20 raw
-// outputs, Generator.random() and Generator.uniform(-3, 7), for seeds 0, 1, 42, 2^32+5,
-// 2^63, 2^64-1 and 123. These are what gymnasium's np_random(seed) uses.
+// outputs, Generator.random() and Generator.uniform(-3, 7), for the seeds of
+// golden_seeds.hpp. These are what gymnasium's np_random(seed) uses.
 #include "pggpm/core/rng.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <iterator>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "csv_fixture.hpp"
+#include "golden_seeds.hpp"
 
 namespace {
 
@@ -42,8 +44,8 @@ std::vector<std::size_t> rows_of(std::uint64_t seed, const std::string& field) {
 
 TEST(GymSeeding, FixtureCoversTheRequestedSeeds) {
   const std::set<std::uint64_t> seeds = seeds_in_fixture();
-  for (std::uint64_t s : {0ull, 1ull, 42ull, (1ull << 32) + 5, 1ull << 63, ~0ull})
-    EXPECT_EQ(seeds.count(s), 1u) << "seed " << s;
+  for (std::uint64_t s : pggpm::test::kNumpyFixtureSeeds) EXPECT_EQ(seeds.count(s), 1u) << "seed " << s;
+  EXPECT_EQ(seeds.size(), std::size(pggpm::test::kNumpyFixtureSeeds));
   for (std::uint64_t s : seeds) {
     EXPECT_EQ(rows_of(s, "pool_u32").size(), 4u);
     EXPECT_EQ(rows_of(s, "generate_state_u64").size(), 4u);
