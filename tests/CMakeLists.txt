@@ -10,12 +10,17 @@ function(pggpm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# One folder per area of include/pggpm, each with its own CMakeLists.txt.
-foreach(area core io envs gp nn rl rl_model apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
+# One folder per area of include/pggpm (rl/model is added by rl), each with its own
+# CMakeLists.txt; a missing one is an error, not a silently smaller suite.
+foreach(area core io envs gp nn rl apps)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    message(FATAL_ERROR "tests/${area}/CMakeLists.txt is missing")
   endif()
+  add_subdirectory(${area})
 endforeach()
+
+# Every class template instantiated over float/double and fixed/dynamic sizes.
+pggpm_add_test(test_instantiation test_instantiation.cpp)
 
 # ---------------------------------------------------------------------------------------
 # Consumers: a tiny program built against pggpm (1) through find_package against an

@@ -160,8 +160,8 @@ void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("replay_capacity", t.replay_capacity, "real replay capacity");
   b.bind("eval_episodes", t.eval_episodes, "fixed evaluation starts after every episode");
   b.bind("eval_seed_base", t.eval_seed_base, "first evaluation seed (>= 2^31)");
-  // Algorithm 2's model part (rl/gp_acceleration.hpp, rl/imaginary_rollout.hpp).
-  rl::GPAccelerationConfig& g = s.loop.acceleration;
+  // Algorithm 2's model part (rl/model/augmentation.hpp, rl/model/imaginary_rollout.hpp).
+  rl::ModelAugmentationConfig& g = s.loop.augmentation;
   b.bind("model_buffer_size", g.model_buffer_size, "|B|: real transitions per model fit");
   b.bind("fit_at_episode_end", g.fit_at_episode_end, "fit at the end of the episode in which B filled");
   b.bind_enum("fit_mode", g.fit_mode,
@@ -246,7 +246,7 @@ RunResult run_one(const Settings& s, const RunSpec& spec, pggpm::apps::ProgressP
     p.episode = r.episode;
     p.train_return = r.train_return;
     p.eval_mean = r.evaluation.mean;
-    p.basis = loop.acceleration() ? static_cast<long long>(r.transition_basis) : -1;
+    p.basis = loop.augmentation() ? static_cast<long long>(r.transition_basis) : -1;
     p.elapsed_seconds = row.wall_seconds;
     progress.update(p);
   }
@@ -361,7 +361,7 @@ int main(int argc, char** argv) {
     check.validate();
     if (check.algorithm == rl::Algorithm::kPGGPM) {  // the model's own checks, before any run starts
       gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
-      rl::GPDynamicsAdapter<Pendulum::kObservationDim, Pendulum::kActionDim> adapter(std::move(probe));
+      rl::GPRolloutModel<Pendulum::kObservationDim, Pendulum::kActionDim> model(std::move(probe));
     }
     const auto seeds = pggpm::apps::parse_seeds(s.seeds);
     for (rl::Algorithm a : {rl::Algorithm::kPGGPM, rl::Algorithm::kDDPG})

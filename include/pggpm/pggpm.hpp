@@ -10,6 +10,7 @@
 
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/file.hpp"
+#include "pggpm/io/rng_record.hpp"
 
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/envs/pendulum.hpp"
@@ -28,9 +29,10 @@
 #include "pggpm/nn/mlp.hpp"
 
 #include "pggpm/rl/ddpg.hpp"
-#include "pggpm/rl/gp_acceleration.hpp"
-#include "pggpm/rl/gp_dynamics_adapter.hpp"
-#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/model/augmentation.hpp"
+#include "pggpm/rl/model/concepts.hpp"
+#include "pggpm/rl/model/gp_rollout_model.hpp"
+#include "pggpm/rl/model/imaginary_rollout.hpp"
 #include "pggpm/rl/noise.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/replay_buffer.hpp"

@@ -3,7 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
+
+#include "gradient_check.hpp"
 
 namespace pggpm::rl {
 namespace {
@@ -11,21 +12,8 @@ namespace {
 using Md = Eigen::MatrixXd;
 using Vd = Eigen::VectorXd;
 
-double relative_error(const Vd& g, const Vd& h) { return (g - h).norm() / std::max((g + h).norm(), 1e-300); }
-
-Vd central_difference(Vd& x, const std::function<double()>& f, double h = 1e-6) {
-  Vd out(x.size());
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double keep = x[i];
-    x[i] = keep + h;
-    const double up = f();
-    x[i] = keep - h;
-    const double down = f();
-    x[i] = keep;
-    out[i] = (up - down) / (2 * h);
-  }
-  return out;
-}
+using test::central_differences;
+using test::relative_error;
 
 DDPGConfig small_config() {
   DDPGConfig c;
@@ -143,7 +131,7 @@ TEST(DDPGGradient, CriticLossParameters) {
   Fixture f;
   f.agent.critic_loss_and_gradient(f.batch);
   const Vd analytic = f.agent.critic().gradient();
-  const Vd numeric = central_difference(f.agent.critic().parameters(),
+  const Vd numeric = central_differences(f.agent.critic().parameters(),
                                         [&] { return reference_critic_loss(f.agent, f.batch); });
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
 }
@@ -160,15 +148,11 @@ TEST(DDPGGradient, CriticActionGradient) {
   critic.backward(Md::Ones(1, n), dq_dinput, false);
   Vd analytic = dq_dinput.bottomRows(2).reshaped();
   Vd numeric(2 * n);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < 2; ++i) {
-      Vd a = f.batch.actions.col(j);
-      const Vd s = f.batch.observations.col(j);
-      Vd ap = a, am = a;
-      ap[i] += 1e-6;
-      am[i] -= 1e-6;
-      numeric[j * 2 + i] = (q_value(critic, s, ap) - q_value(critic, s, am)) / 2e-6;
-    }
+  for (int j = 0; j < n; ++j) {
+    Vd a = f.batch.actions.col(j);
+    const Vd s = f.batch.observations.col(j);
+    numeric.segment(2 * j, 2) = central_differences(a, [&] { return q_value(critic, s, a); });
+  }
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
   EXPECT_TRUE((critic.gradient().array() == 0).all()) << "the actor path must not touch the critic's gradient";
 }
@@ -179,7 +163,7 @@ TEST(DDPGGradient, ActorObjective) {
   const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
   EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
   const Vd analytic = f.agent.actor().gradient();
-  const Vd numeric = central_difference(f.agent.actor().parameters(),
+  const Vd numeric = central_differences(f.agent.actor().parameters(),
                                         [&] { return reference_actor_loss(f.agent, f.batch.observations); });
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
   EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
@@ -208,13 +192,13 @@ TEST(DDPG, OneUpdateMatchesIndependentComputation) {
   Vd critic_p = f.agent.critic().parameters();
   const Vd target_critic_p = f.agent.target_critic().parameters();
   const Vd target_actor_p = f.agent.target_actor().parameters();
-  const Vd gc = central_difference(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, batch); });
+  const Vd gc = central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, batch); });
   reference_adam(critic_p, gc, f.agent.critic_optimizer().first_moment(), f.agent.critic_optimizer().second_moment(),
                  f.agent.critic_optimizer().steps(), c.critic_learning_rate);
   const Vd critic_before = f.agent.critic().parameters();
   f.agent.critic().parameters() = critic_p;
   Vd actor_p = f.agent.actor().parameters();
-  const Vd ga = central_difference(f.agent.actor().parameters(),
+  const Vd ga = central_differences(f.agent.actor().parameters(),
                                    [&] { return reference_actor_loss(f.agent, batch.observations); });
   reference_adam(actor_p, ga, f.agent.actor_optimizer().first_moment(), f.agent.actor_optimizer().second_moment(),
                  f.agent.actor_optimizer().steps(), c.actor_learning_rate);
@@ -310,6 +294,30 @@ TEST(DDPG, RejectsBadInput) {
   EXPECT_THROW(agent.update(wrong_dims), Error);
   Vd a(1);
   EXPECT_THROW(agent.act(Vd::Zero(4), a), Error);
+}
+
+// The rollout actor (DDPGActor) equals act() on each column, across chunks of the
+// network's batch capacity.
+TEST(DDPGActor, MatchesTheAgentPerColumnAcrossChunks) {
+  DDPGConfig config;
+  config.actor_hidden = {16, 16};
+  config.critic_hidden = {16};
+  config.batch_size = 4;  // forces three chunks for 10 columns
+  Pcg64 rng(2);
+  const Vd low = Vd::Constant(1, -2), high = Vd::Constant(1, 2);
+  DDPG<float> agent(3, low, high, config, rng);
+  DDPGActor<float> actor(agent);
+  Md obs(3, 10);
+  for (int j = 0; j < 10; ++j) obs.col(j) << std::cos(0.6 * j), std::sin(0.6 * j), 0.5 * j - 2.0;
+  Md actions(1, 10);
+  actor(obs, actions);
+  for (int j = 0; j < 10; ++j) {
+    Eigen::Matrix<double, 1, 1> a;
+    agent.act(obs.col(j), a);
+    EXPECT_NEAR(actions(0, j), a(0), 1e-5) << j;  // GEMM widths may round differently
+  }
+  Md wrong(2, 10);
+  EXPECT_THROW(actor(obs, wrong), Error);
 }
 
 }  // namespace

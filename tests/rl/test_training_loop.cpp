@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "model/pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
 
 namespace pggpm::rl {
@@ -111,9 +112,9 @@ LoopConfig pggpm_config() {
   c.agent = tiny_agent();
   c.training = quick();
   c.training.model_updates_per_step = 3;
-  c.acceleration.model_buffer_size = 100;
-  c.acceleration.rollout_batch = 16;
-  c.acceleration.imaginary_capacity = 20000;
+  c.augmentation.model_buffer_size = 100;
+  c.augmentation.rollout_batch = 16;
+  c.augmentation.imaginary_capacity = 20000;
   c.model.transition.budget = 60;
   c.model.reward.budget = 60;
   return c;
@@ -124,7 +125,7 @@ TEST(TrainingLoop, DDPGIsTheLoopWithTheModelOff) {
   c.algorithm = Algorithm::kDDPG;
   Loop a(envs::Pendulum(), envs::Pendulum(), c, 7);
   Loop b(envs::Pendulum(), envs::Pendulum(), c.agent, c.training, 7);
-  EXPECT_EQ(a.acceleration(), nullptr);
+  EXPECT_EQ(a.augmentation(), nullptr);
   for (int e = 0; e < 2; ++e) {
     const auto ra = a.run_episode(), rb = b.run_episode();
     EXPECT_EQ(ra.train_return, rb.train_return);
@@ -138,7 +139,7 @@ TEST(TrainingLoop, DDPGIsTheLoopWithTheModelOff) {
 
 TEST(TrainingLoop, PGGPMFitsRollsOutAndMixes) {
   Loop loop(envs::Pendulum(), envs::Pendulum(), pggpm_config(), 8);
-  ASSERT_NE(loop.acceleration(), nullptr);
+  ASSERT_NE(loop.augmentation(), nullptr);
   const EpisodeRecord r1 = loop.run_episode();
   // Episode 1: no model until B (200 ≥ |B| = 100) is fitted at its end.
   EXPECT_EQ(r1.imaginary_samples, 0u);
@@ -150,20 +151,23 @@ TEST(TrainingLoop, PGGPMFitsRollsOutAndMixes) {
   const EpisodeRecord r2 = loop.run_episode();
   // Episode 2: a rollout batch of 16 one-step branches after every real step.
   EXPECT_EQ(r2.imaginary_samples, 200u * 16u);
-  EXPECT_EQ(loop.acceleration()->imaginary_replay().size(), 200 * 16);
+  EXPECT_EQ(loop.augmentation()->imaginary_replay().size(), 200 * 16);
   EXPECT_EQ(r2.updates, 150u + 200u * 3u);  // model_updates_per_step once M exists
   EXPECT_EQ(r2.model_fits, 2u);
   EXPECT_TRUE(std::isfinite(r2.model_observation_mse));
   EXPECT_LT(r2.model_observation_mse, 0.5);  // a model of 200 transitions, not noise
   EXPECT_TRUE(std::isfinite(r2.model_reward_mse));
   EXPECT_LE(r2.transition_basis, 60);
+  ASSERT_NE(loop.model(), nullptr);  // the default model: the GPs are one call away
+  EXPECT_EQ(loop.model()->transition().size(), r2.transition_basis);
+  EXPECT_EQ(loop.model()->reward().size(), r2.reward_basis);
   EXPECT_EQ(loop.replay().size(), 400);  // R holds only real transitions
 }
 
 TEST(TrainingLoop, PGGPMSameSeedSameRunAndResumeIsBitIdentical) {
   for (ModelFitMode mode : {ModelFitMode::kIncremental, ModelFitMode::kRebuild}) {
     LoopConfig c = pggpm_config();
-    c.acceleration.fit_mode = mode;
+    c.augmentation.fit_mode = mode;
     Loop a(envs::Pendulum(), envs::Pendulum(), c, 9);
     a.run_episode();
     a.run_episode();  // a model, B, R_gp and rollouts in the state
@@ -213,7 +217,7 @@ TEST(TrainingLoop, RejectsBadConfig) {
   c.training.model_updates_per_step = -1;
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1), Error);
   c = pggpm_config();
-  c.acceleration.imaginary_fraction = 1.5;
+  c.augmentation.imaginary_fraction = 1.5;
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1), Error);
   c.algorithm = Algorithm::kDDPG;  // the model settings do not matter without the model
   EXPECT_NO_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 1));
@@ -230,8 +234,8 @@ TEST(TrainingLoop, ComparisonPresetGivesBothAlgorithmsTheSameAgent) {
   c.algorithm = Algorithm::kDDPG;
   EXPECT_NO_THROW(c.validate());
   Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 1);
-  EXPECT_NE(pggpm.acceleration(), nullptr);
-  EXPECT_EQ(ddpg.acceleration(), nullptr);
+  EXPECT_NE(pggpm.augmentation(), nullptr);
+  EXPECT_EQ(ddpg.augmentation(), nullptr);
   EXPECT_EQ(pggpm.agent().save(), ddpg.agent().save());
 }
 
@@ -253,6 +257,25 @@ TEST(TrainingLoop, SmokeRunLearns) {
   RecordProperty("eval_before", std::to_string(before));
   RecordProperty("eval_best", std::to_string(best));
   EXPECT_GT(best, before + 400);
+}
+
+// The model is a template parameter: the same loop with the true dynamics as its model.
+TEST(TrainingLoop, TakesAnyFittableModel) {
+  using TrueModelLoop = TrainingLoop<envs::Pendulum, float, test::TruePendulumModel>;
+  TrueModelLoop loop(envs::Pendulum(), envs::Pendulum(), pggpm_config(), 8, test::TruePendulumModel{});
+  ASSERT_NE(loop.model(), nullptr);
+  const EpisodeRecord r1 = loop.run_episode();
+  EXPECT_EQ(r1.model_fits, 1u);
+  EXPECT_EQ(loop.model()->samples, 200u);  // B of the first episode, added at its end
+  const EpisodeRecord r2 = loop.run_episode();
+  EXPECT_EQ(r2.imaginary_samples, 200u * 16u);
+  EXPECT_LT(r2.model_observation_mse, 1e-9);  // the true dynamics predict B (float-rounded inputs)
+  TrueModelLoop ddpg(envs::Pendulum(), envs::Pendulum(), [] {
+    LoopConfig c = pggpm_config();
+    c.algorithm = Algorithm::kDDPG;
+    return c;
+  }(), 8, test::TruePendulumModel{});
+  EXPECT_EQ(ddpg.model(), nullptr);
 }
 
 }  // namespace

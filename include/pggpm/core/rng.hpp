@@ -14,7 +14,8 @@
 // `integers`, but they are fully specified here, so results are identical on every
 // compiler and platform (standard-library distributions are not).
 //
-// The generator's whole state is four 64-bit words; save/load restores it exactly.
+// The generator's whole state is four 64-bit words (state_hi() ... inc_lo(), from_state);
+// io/rng_record.hpp saves and restores it exactly.
 
 #include <cmath>
 #include <cstddef>
@@ -22,8 +23,8 @@
 #include <initializer_list>
 #include <limits>
 
+#include "pggpm/core/assert.hpp"
 #include "pggpm/core/fp.hpp"
-#include "pggpm/io/binary.hpp"
 
 namespace pggpm {
 
@@ -186,20 +187,15 @@ class Pcg64 {
     state_ = add(mul(acc_mult, state_), acc_plus);
   }
 
-  void save(io::BinaryWriter& w) const {
-    w.pod(state_.hi);
-    w.pod(state_.lo);
-    w.pod(inc_.hi);
-    w.pod(inc_.lo);
-  }
-  void load(io::BinaryReader& r) {
-    U128 s{r.pod<std::uint64_t>(), 0};
-    s.lo = r.pod<std::uint64_t>();
-    U128 inc{r.pod<std::uint64_t>(), 0};
-    inc.lo = r.pod<std::uint64_t>();
-    PGGPM_ENSURE((inc.lo & 1u) == 1u, "%s: corrupt random generator state (even increment)", r.what());
-    state_ = s;
-    inc_ = inc;
+  /// The generator with exactly this state and increment (the words state_hi() ...
+  /// inc_lo() return). The increment must be odd, as every PCG64 increment is.
+  static Pcg64 from_state(std::uint64_t state_hi, std::uint64_t state_lo, std::uint64_t inc_hi,
+                          std::uint64_t inc_lo) {
+    PGGPM_ENSURE((inc_lo & 1u) == 1u, "Pcg64::from_state: the increment must be odd");
+    Pcg64 g;
+    g.state_ = U128{state_hi, state_lo};
+    g.inc_ = U128{inc_hi, inc_lo};
+    return g;
   }
 
   /// The 128-bit state and increment as (high, low) words, as numpy's `state` dict shows them.

@@ -1,7 +1,7 @@
 #pragma once
 // The inverted pendulum swing-up, matching gymnasium 1.4.0 `Pendulum-v1` as made by
-// `gymnasium.make("Pendulum-v1")` (PendulumEnv inside TimeLimit(200)); reference/facts.md
-// §1, SPEC.md §5. It follows the environment contract of envs/environment.hpp.
+// `gymnasium.make("Pendulum-v1")` (PendulumEnv inside TimeLimit(200)); docs/spec.md §2.
+// It follows the environment contract of envs/environment.hpp.
 //
 // State (θ, θ̇), float64, θ = 0 upright, positive counter-clockwise; θ is never wrapped.
 // step(a), in gymnasium's order and with gymnasium's floating-point operations:
@@ -49,6 +49,7 @@
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/envs/step_result.hpp"
 #include "pggpm/io/binary.hpp"
+#include "pggpm/io/rng_record.hpp"
 
 namespace pggpm::envs {
 
@@ -216,7 +217,7 @@ class Pendulum {
     w.pod(theta_dot_);
     w.pod(static_cast<std::int64_t>(elapsed_steps_));
     w.boolean(has_state_);
-    rng_.save(w);
+    io::write_pcg64(w, rng_);
   }
 
   /// Restores what save() wrote, bit for bit. The saved g must equal this environment's.
@@ -226,8 +227,7 @@ class Pendulum {
     const auto theta_dot = r.pod<double>();
     const auto steps = r.pod<std::int64_t>();
     const bool has_state = r.boolean();
-    Pcg64 rng;
-    rng.load(r);
+    const Pcg64 rng = io::read_pcg64(r);
     PGGPM_ENSURE(g == g_ || (std::isnan(g) && std::isnan(g_)),
                  "%s: saved Pendulum has g = %g, this environment has g = %g", r.what(), g, g_);
     PGGPM_ENSURE(std::isfinite(theta) && std::isfinite(theta_dot), "%s: corrupt Pendulum state (%g, %g)", r.what(),

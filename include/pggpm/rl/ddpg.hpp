@@ -1,5 +1,5 @@
 #pragma once
-// Deep Deterministic Policy Gradient (Lillicrap et al. 2015; SPEC.md §2).
+// Deep Deterministic Policy Gradient (Lillicrap et al. 2015; docs/spec.md §6).
 //
 //   actor    π(s) = c + h ⊙ tanh(MLP_π(s)),  c = (high+low)/2, h = (high−low)/2
 //   critic   Q(s, a) = MLP_Q([s; a])         (state and action concatenated at the input,
@@ -14,9 +14,10 @@
 //
 // update(batch) does one step of all of it and does not care where the batch came
 // from (real replay, imaginary replay, a mix). act() and update() allocate nothing and
-// run with denormals flushed to zero (see nn/denormals.hpp). DDPG<float>::act runs the
-// single-vector kernel of nn/detail/matvec.hpp (as nn::FrozenPolicy does) on the actor's
-// weights, so it leaves the actor's batch activations untouched.
+// run with denormals flushed to zero (see nn/denormals.hpp). DDPG<float>::act evaluates
+// π(s) with the single-vector kernel of nn/detail/matvec.hpp on the actor's weights, so it
+// leaves the actor's batch activations untouched. DDPGActor adapts act_batch() to the
+// rollout actor of rl/model/imaginary_rollout.hpp.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -38,8 +39,7 @@
 namespace pggpm::rl {
 
 /// Hyper-parameters of the agent. Defaults: rl-baselines3-zoo's tuned DDPG for
-/// Pendulum-v1 (facts.md §3.1) except where noted; measured to reach an evaluation mean
-/// ≥ −200 within 30 episodes (see the closing note of issue 4).
+/// Pendulum-v1 except where noted; their measurement: docs/measurements.md §1.
 struct DDPGConfig {
   std::vector<int> actor_hidden = {400, 300};   ///< DDPG paper; rl-zoo Pendulum.
   std::vector<int> critic_hidden = {400, 300};  ///< DDPG paper; rl-zoo Pendulum.
@@ -48,15 +48,11 @@ struct DDPGConfig {
   double gamma = 0.98;                          ///< rl-zoo Pendulum (DDPG paper: 0.99).
   double tau = 0.005;                           ///< TD3 / SB3 (DDPG paper: 0.001).
   double critic_weight_decay = 0.0;             ///< SB3/cleanrl (DDPG paper: 1e-2).
-  /// L2 on the actor (Adam, coupled); off in SB3/cleanrl. rl::pendulum_comparison_config
-  /// uses 1e-3: it keeps the tanh output out of saturation, where the actor's gradient
-  /// vanishes (pre-activations grew to |z| ≈ 40–200 without it, seed 9, issue 5 report).
+  /// L2 on the actor (Adam, coupled); off in SB3/cleanrl (rl::pendulum_comparison_config:
+  /// 1e-3, docs/measurements.md §3).
   double actor_weight_decay = 0.0;
   double max_grad_norm = 0.0;                   ///< off, as in SB3's DDPG and cleanrl.
   /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
-  /// With 400-300 networks and the TrainingConfig defaults, 256 measured 9 of 10 seeds
-  /// at an evaluation mean ≥ −200 within 30 episodes (median 19.5; 10 of 10, median 21,
-  /// on the build before the sparse act kernel), 64 measured 7 of 10 (issue 4's note).
   int batch_size = 256;
   double final_layer_init = 3e-3;               ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
 
@@ -171,7 +167,7 @@ class DDPG {
     for (Index i = 0; i < observation_dim_; ++i) observation_(i, 0) = static_cast<Scalar>(observation.coeff(i));
     using OutScalar = typename DerivedAct::Scalar;
     if constexpr (std::is_same_v<Scalar, float>) {
-      // One observation: the single-vector kernel FrozenPolicy uses, reading the actor's
+      // One observation: the single-vector kernel, reading the actor's
       // own column-major weights in place (the batched GEMM path costs ~2x here) and
       // skipping the columns of inactive ReLU units (exact; see nn/detail/matvec.hpp).
       const nn::detail::MatVecGather gather{act_gather_column_.data(), act_gather_value_.data()};
@@ -391,6 +387,39 @@ class DDPG {
   Eigen::VectorXi act_gather_column_;
   Row targets_, dloss_dq_;
   std::uint64_t updates_ = 0;
+};
+
+/// rl::DDPG's deterministic batched actor as a rollout actor: converts to the agent's
+/// scalar and calls act_batch() in chunks of at most the network's batch capacity.
+template <class Scalar = float>
+class DDPGActor {
+ public:
+  explicit DDPGActor(DDPG<Scalar>& agent)
+      : agent_(&agent),
+        chunk_(agent.actor().max_batch()),
+        obs_(agent.observation_dim(), agent.actor().max_batch()),
+        act_(agent.action_dim(), agent.actor().max_batch()) {}
+
+  void operator()(const Eigen::Ref<const Eigen::MatrixXd>& observations, Eigen::Ref<Eigen::MatrixXd> actions) {
+    PGGPM_ENSURE(observations.rows() == agent_->observation_dim() && actions.rows() == agent_->action_dim() &&
+                     actions.cols() == observations.cols(),
+                 "DDPGActor: observations %lldx%lld and actions %lldx%lld do not match the agent (%lld, %lld)",
+                 static_cast<long long>(observations.rows()), static_cast<long long>(observations.cols()),
+                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
+                 static_cast<long long>(agent_->observation_dim()), static_cast<long long>(agent_->action_dim()));
+    for (Eigen::Index begin = 0; begin < observations.cols(); begin += chunk_) {
+      const Eigen::Index n = std::min(chunk_, observations.cols() - begin);
+      obs_.leftCols(n) = observations.middleCols(begin, n).template cast<Scalar>();
+      agent_->act_batch(obs_.leftCols(n), act_.leftCols(n));
+      actions.middleCols(begin, n) = act_.leftCols(n).template cast<double>();
+    }
+  }
+
+ private:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  DDPG<Scalar>* agent_;
+  Eigen::Index chunk_;
+  Matrix obs_, act_;
 };
 
 }  // namespace pggpm::rl

@@ -5,8 +5,8 @@
 // One training episode per run_episode(); the numbers are Algorithm 2's lines:
 //
 //    1–2  networks θ^Q, θ^π and targets                  (DDPG, init stream)
-//    3    R ← ∅, R_gp ← ∅                                 (R here, R_gp in the acceleration)
-//    4    M ← ∅, B ← ∅                                    (both in the acceleration)
+//    3    R ← ∅, R_gp ← ∅                                 (R here, R_gp in the augmentation)
+//    4    M ← ∅, B ← ∅                                    (both in the augmentation)
 //    5    for each run_episode():
 //    6      noise.reset()
 //    7      s ← env.reset(seed_e)                          seeds from the reset stream
@@ -37,25 +37,29 @@
 // Env contract: kObservationDim, kActionDim, kMaxEpisodeSteps, Observation, Action,
 // reset(optional seed), step(action) → {observation, reward, terminated, truncated},
 // action_low/high(), and the model hooks static reward(obs, action) and static
-// project_observation(obs) (rl/imaginary_rollout.hpp).
+// project_observation(obs) (rl/model/imaginary_rollout.hpp).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/io/binary.hpp"
+#include "pggpm/io/rng_record.hpp"
 #include "pggpm/rl/ddpg.hpp"
-#include "pggpm/rl/gp_acceleration.hpp"
-#include "pggpm/rl/gp_dynamics_adapter.hpp"
-#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/model/augmentation.hpp"
+#include "pggpm/rl/model/concepts.hpp"
+#include "pggpm/rl/model/gp_rollout_model.hpp"
 #include "pggpm/rl/noise.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
@@ -71,21 +75,15 @@ enum class Algorithm : std::uint8_t {
 
 inline const char* algorithm_name(Algorithm a) { return a == Algorithm::kPGGPM ? "pggpm" : "ddpg"; }
 
-/// Training-loop settings. Defaults measured to make DDPG learn Pendulum-v1 in ≤ 30
-/// episodes (issue 4's closing note); sources per field.
+/// Training-loop settings (docs/spec.md §7). Each default's source, and the measurement
+/// that DDPG learns Pendulum-v1 with them: docs/measurements.md §1.
 struct TrainingConfig {
-  /// Uniform-random steps before learning starts. 200 = one episode: SB3's DDPG default
-  /// is 100, the comparison in issue 4 used 200; rl-zoo's 10 000 would spend 50 of 100
-  /// episodes on warm-up (facts.md §3.7).
+  /// Uniform-random steps before learning starts (200: one Pendulum episode).
   int warmup_steps = 200;
   int updates_per_step = 1;                ///< SB3 train_freq 1, gradient_steps 1; cleanrl.
   /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
-  /// always uses updates_per_step). 10: median 5 episodes to −200 against never within
-  /// 12 episodes at 1 (4 seeds, 128-128; issue 5 report). With
-  /// rl::pendulum_comparison_config (10 seeds, 30 episodes): PGGPM median 4.5, DDPG at 1
-  /// update per step 14.5 — and DDPG at 10 updates per step 5.0: on Pendulum most of the
-  /// speed-up is this update ratio, not the model. Set it equal to updates_per_step for
-  /// equal update budgets.
+  /// always uses updates_per_step). Most of PGGPM's lead on Pendulum comes from this
+  /// ratio (docs/measurements.md §2); set it equal to updates_per_step for equal budgets.
   int model_updates_per_step = 10;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
@@ -114,30 +112,20 @@ struct TrainingConfig {
   }
 };
 
-/// The model GPs for the loop: gp::DynamicsModelConfig's paper values (α = 1, l = 7 /
-/// budget 1000 for the transition GP, l = 4 / budget 800 for the reward GP, σn² = 1e-4,
-/// novelty 1e-8) with Δs targets (prior mean 0: an untrained input predicts "no change"),
-/// no scaling. This is the model the GPAcceleration defaults were measured with
-/// (the transition + reward pair of the former apps/pggpm_experiments, now rl::GPDynamicsAdapter).
-inline gp::DynamicsModelConfig default_model_config() {
-  gp::DynamicsModelConfig c;
-  c.target = gp::TransitionTarget::kDelta;
-  return c;
-}
-
 /// Everything one run needs besides the environment and the seed.
 struct LoopConfig {
   Algorithm algorithm = Algorithm::kPGGPM;
   DDPGConfig agent;
   TrainingConfig training;
-  GPAccelerationConfig acceleration;  ///< used by kPGGPM only
-  gp::DynamicsModelConfig model = default_model_config();  ///< used by kPGGPM only
+  ModelAugmentationConfig augmentation;  ///< used by kPGGPM only
+  /// The GP model's settings (kPGGPM with the default model, GPRolloutModel, only).
+  gp::DynamicsModelConfig model = default_model_config();
 
   void validate() const {
     PGGPM_ENSURE(static_cast<unsigned>(algorithm) <= 1, "LoopConfig.algorithm: unknown value");
     agent.validate();
     training.validate();
-    if (algorithm == Algorithm::kPGGPM) acceleration.validate();
+    if (algorithm == Algorithm::kPGGPM) augmentation.validate();
   }
 };
 
@@ -166,44 +154,35 @@ struct EpisodeRecord {
   double model_reward_mse = std::numeric_limits<double>::quiet_NaN();
 };
 
-template <class Env, class Scalar = float>
+/// Env: the environment (contract above). Scalar: the agent's and the replay buffers'
+/// precision. Model: the model of the model part, a fittable model (rl/model/concepts.hpp);
+/// by default the paper's GP model, built from LoopConfig::model.
+template <class Env, class Scalar = float,
+          class Model = GPRolloutModel<Env::kObservationDim, Env::kActionDim>>
 class TrainingLoop {
  public:
   static constexpr int S = Env::kObservationDim;
   static constexpr int A = Env::kActionDim;
   using Agent = DDPG<Scalar>;
-  using Model = GPDynamicsAdapter<S, A>;
-  using Acceleration = GPAcceleration<Env, Model, Scalar>;
+  using ModelType = Model;
+  using Augmentation = ModelAugmentation<Env, Model, Scalar>;
+  static_assert(is_fittable_model_v<Model>, "Model must be a fittable model (rl/model/concepts.hpp)");
 
   /// Plain DDPG (the model part off).
   TrainingLoop(Env train_env, Env eval_env, const DDPGConfig& agent_config, const TrainingConfig& config,
                std::uint64_t seed)
       : TrainingLoop(std::move(train_env), std::move(eval_env), ddpg_config(agent_config, config), seed) {}
 
+  /// The model (for kPGGPM) is built from config.model: Model must be constructible from
+  /// (const gp::DynamicsModelConfig&, Eigen::Index max_batch), as GPRolloutModel is.
   TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed)
-      : loop_config_((config.validate(), config)),
-        config_(config.training),
-        seed_(seed),
-        train_env_(std::move(train_env)),
-        eval_env_(std::move(eval_env)),
-        init_rng_(SeedSequence(seed, {0})),
-        explore_rng_(SeedSequence(seed, {1})),
-        sample_rng_(SeedSequence(seed, {2})),
-        reset_rng_(SeedSequence(seed, {3})),
-        agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
-        replay_(S, A, config.training.replay_capacity),                                         // line 3
-        batch_(S, A, config.agent.batch_size),
-        gaussian_(noise_scale(train_env_, config.training.noise_sigma)),
-        ou_(noise_scale(train_env_, config.training.noise_sigma), config.training.ou_theta, config.training.ou_dt),
-        actor_(agent_) {
-    low_ = train_env_.action_low();
-    high_ = train_env_.action_high();
-    if (config.algorithm == Algorithm::kPGGPM)  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
-      acceleration_.emplace(config.acceleration,
-                            Model(gp::DynamicsModel<S, A, double>(config.model),
-                                  std::max<Eigen::Index>(config.acceleration.rollout_batch, 1)),
-                            low_, high_, Pcg64(SeedSequence(seed, {4})));
-  }
+      : TrainingLoop(std::move(train_env), std::move(eval_env), config, seed, default_model(config)) {}
+
+  /// With a model of the caller's (moved in; used by kPGGPM, ignored by kDDPG). Its
+  /// predict() is asked for at most config.augmentation.rollout_batch columns.
+  TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed, Model model)
+      : TrainingLoop(std::move(train_env), std::move(eval_env), config, seed,
+                     std::optional<Model>(std::move(model))) {}
 
   TrainingLoop(const TrainingLoop&) = delete;  // actor_ points at agent_
   TrainingLoop& operator=(const TrainingLoop&) = delete;
@@ -214,7 +193,10 @@ class TrainingLoop {
   Agent& agent() { return agent_; }
   const ReplayBuffer<Scalar>& replay() const { return replay_; }
   /// The model part (null for DDPG).
-  const Acceleration* acceleration() const { return acceleration_ ? &*acceleration_ : nullptr; }
+  const Augmentation* augmentation() const { return augmentation_ ? &*augmentation_ : nullptr; }
+  /// The model M (null for DDPG): `loop.model()->transition()` is the transition GP of
+  /// the default model.
+  const Model* model() const { return augmentation_ ? &augmentation_->model() : nullptr; }
   std::uint64_t episodes() const { return episodes_; }
   std::uint64_t env_steps() const { return env_steps_; }
 
@@ -234,9 +216,9 @@ class TrainingLoop {
       ++env_steps_;
       record.train_return += step.reward;
       replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
-      if (acceleration_) {
-        acceleration_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
-        acceleration_->maybe_rollout(actor_, replay_);                                // lines 12–16
+      if (augmentation_) {
+        augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
+        augmentation_->maybe_rollout(actor_, replay_);                                // lines 12–16
       }
       if (env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps)) {
         const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
@@ -251,7 +233,7 @@ class TrainingLoop {
       s = step.observation;
       if (step.terminated || step.truncated) break;
     }
-    if (acceleration_) acceleration_->on_episode_end();  // lines 23–26
+    if (augmentation_) augmentation_->on_episode_end();  // lines 23–26
     ++episodes_;
     record.episode = episodes_;
     record.env_steps = env_steps_;
@@ -260,12 +242,12 @@ class TrainingLoop {
       record.actor_loss = actor_loss_sum / static_cast<double>(episode_updates);
     }
     record.updates = agent_.updates();
-    if (acceleration_) {
-      const GPAccelerationStats& st = acceleration_->stats();
+    if (augmentation_) {
+      const ModelAugmentationStats& st = augmentation_->stats();
       record.imaginary_samples = st.imaginary_samples;
       record.model_fits = st.fits;
-      record.transition_basis = static_cast<std::int64_t>(acceleration_->transition_basis_size());
-      record.reward_basis = static_cast<std::int64_t>(acceleration_->reward_basis_size());
+      record.transition_basis = static_cast<std::int64_t>(augmentation_->transition_basis_size());
+      record.reward_basis = static_cast<std::int64_t>(augmentation_->reward_basis_size());
       record.model_observation_mse = st.holdout_observation_mse;
       record.model_reward_mse = st.holdout_reward_mse;
     }
@@ -310,17 +292,17 @@ class TrainingLoop {
     w.pod(static_cast<std::uint8_t>(loop_config_.algorithm));
     w.pod(episodes_);
     w.pod(env_steps_);
-    init_rng_.save(w);
-    explore_rng_.save(w);
-    sample_rng_.save(w);
-    reset_rng_.save(w);
+    io::write_pcg64(w, init_rng_);
+    io::write_pcg64(w, explore_rng_);
+    io::write_pcg64(w, sample_rng_);
+    io::write_pcg64(w, reset_rng_);
     w.record(agent_.save());
-    // An empty replay is stored as a flag (a 0-column matrix would reach memcpy(nullptr)).
+    // R: a flag, then its record when it is not empty.
     w.boolean(!replay_.empty());
     if (!replay_.empty()) w.record(replay_.save());
     w.record(gaussian_.save());
     w.record(ou_.save());
-    if (acceleration_) w.record(acceleration_->save());
+    if (augmentation_) w.record(augmentation_->save());
     return w.finish();
   }
 
@@ -336,16 +318,13 @@ class TrainingLoop {
                  algorithm <= 1 ? algorithm_name(static_cast<Algorithm>(algorithm)) : "an unknown algorithm",
                  algorithm_name(loop_config_.algorithm));
     const auto episodes = r.pod<std::uint64_t>(), steps = r.pod<std::uint64_t>();
-    Pcg64 init, explore, sample, reset;
-    init.load(r);
-    explore.load(r);
-    sample.load(r);
-    reset.load(r);
+    const Pcg64 init = io::read_pcg64(r), explore = io::read_pcg64(r), sample = io::read_pcg64(r),
+                reset = io::read_pcg64(r);
     const auto agent_record = r.record();
     const bool has_replay = r.boolean();
     const auto replay_record = has_replay ? r.record() : std::string_view{};
     const auto gaussian_record = r.record(), ou_record = r.record();
-    const auto acceleration_record = acceleration_ ? r.record() : std::string_view{};
+    const auto augmentation_record = augmentation_ ? r.record() : std::string_view{};
     r.expect_end();
     agent_.load(agent_record);
     ReplayBuffer<Scalar> replay(S, A, replay_.capacity());
@@ -353,7 +332,7 @@ class TrainingLoop {
     replay_ = std::move(replay);
     gaussian_.load(gaussian_record);
     ou_.load(ou_record);
-    if (acceleration_) acceleration_->load(acceleration_record);
+    if (augmentation_) augmentation_->load(augmentation_record);
     episodes_ = episodes;
     env_steps_ = steps;
     init_rng_ = init;
@@ -365,6 +344,41 @@ class TrainingLoop {
  private:
   using Observation = typename Env::Observation;
   using Action = typename Env::Action;
+
+  TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed, std::optional<Model> model)
+      : loop_config_((config.validate(), config)),
+        config_(config.training),
+        seed_(seed),
+        train_env_(std::move(train_env)),
+        eval_env_(std::move(eval_env)),
+        init_rng_(SeedSequence(seed, {0})),
+        explore_rng_(SeedSequence(seed, {1})),
+        sample_rng_(SeedSequence(seed, {2})),
+        reset_rng_(SeedSequence(seed, {3})),
+        agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
+        replay_(S, A, config.training.replay_capacity),                                         // line 3
+        batch_(S, A, config.agent.batch_size),
+        gaussian_(noise_scale(train_env_, config.training.noise_sigma)),
+        ou_(noise_scale(train_env_, config.training.noise_sigma), config.training.ou_theta, config.training.ou_dt),
+        actor_(agent_) {
+    low_ = train_env_.action_low();
+    high_ = train_env_.action_high();
+    if (config.algorithm == Algorithm::kPGGPM) {  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
+      PGGPM_ENSURE(model.has_value(), "TrainingLoop: PGGPM needs a model");
+      augmentation_.emplace(config.augmentation, std::move(*model), low_, high_, Pcg64(SeedSequence(seed, {4})));
+    }
+  }
+
+  static std::optional<Model> default_model(const LoopConfig& config) {
+    if constexpr (std::is_constructible_v<Model, const gp::DynamicsModelConfig&, Eigen::Index>) {
+      if (config.algorithm != Algorithm::kPGGPM) return std::nullopt;
+      return Model(config.model, std::max<Eigen::Index>(config.augmentation.rollout_batch, 1));
+    } else {
+      static_assert(std::is_constructible_v<Model, const gp::DynamicsModelConfig&, Eigen::Index>,
+                    "this Model cannot be built from LoopConfig::model: pass one to the constructor");
+      return std::nullopt;
+    }
+  }
 
   static LoopConfig ddpg_config(const DDPGConfig& agent, const TrainingConfig& training) {
     LoopConfig c;
@@ -379,7 +393,7 @@ class TrainingLoop {
     return sigma * half;
   }
 
-  bool has_model() const { return acceleration_ && acceleration_->has_model(); }
+  bool has_model() const { return augmentation_ && augmentation_->has_model(); }
 
   /// Warm-up: uniform in [low, high]. Afterwards: clip(π(s) + N_t, low, high).
   void select_action(const Observation& s, Action& a) {
@@ -398,7 +412,7 @@ class TrainingLoop {
   /// Line 17: R alone for DDPG; R and R_gp (imaginary_fraction from R_gp once it holds
   /// samples) for PGGPM.
   void sample_minibatch(ReplayBatch<Scalar>& out) {
-    if (acceleration_) acceleration_->sample_minibatch(replay_, sample_rng_, out);
+    if (augmentation_) augmentation_->sample_minibatch(replay_, sample_rng_, out);
     else sample_mixed<Scalar>(replay_, nullptr, 0.0, sample_rng_, out);
   }
 
@@ -413,7 +427,7 @@ class TrainingLoop {
   GaussianNoise gaussian_;
   OrnsteinUhlenbeckNoise ou_;
   DDPGActor<Scalar> actor_;
-  std::optional<Acceleration> acceleration_;
+  std::optional<Augmentation> augmentation_;
   Eigen::VectorXd low_, high_;
   Action action_;
   std::uint64_t episodes_ = 0, env_steps_ = 0;

@@ -1,6 +1,6 @@
 #pragma once
-// Stand-in models for the rollout and acceleration tests. They satisfy the Model concepts
-// of rl/imaginary_rollout.hpp and rl/gp_acceleration.hpp without any GP code.
+// Stand-in models for the rollout and augmentation tests. They are fittable models
+// (rl/model/concepts.hpp) without any GP code.
 //
 // TruePendulumModel: the "perfect model". For an observation [c, s, θ̇] and an action it
 // steps a gymnasium Pendulum from (atan2(s, c), θ̇) and reports the resulting observation

@@ -1,4 +1,4 @@
-#include "pggpm/rl/gp_acceleration.hpp"
+#include "pggpm/rl/model/augmentation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@ namespace {
 
 using envs::Pendulum;
 using test::TruePendulumModel;
-using Acceleration = GPAcceleration<Pendulum, TruePendulumModel>;
+using Acceleration = ModelAugmentation<Pendulum, TruePendulumModel>;
 
 const Eigen::VectorXd kLow = Eigen::VectorXd::Constant(1, -2.0);
 const Eigen::VectorXd kHigh = Eigen::VectorXd::Constant(1, 2.0);
@@ -25,8 +25,8 @@ struct Policy {
   }
 };
 
-GPAccelerationConfig small_config() {
-  GPAccelerationConfig c;
+ModelAugmentationConfig small_config() {
+  ModelAugmentationConfig c;
   c.model_buffer_size = 50;
   c.rollout_interval = 10;
   c.rollout_batch = 8;
@@ -55,7 +55,7 @@ struct Driver {
   }
 };
 
-TEST(GPAcceleration, NoRolloutsUntilAModelExistsThenEveryNSteps) {
+TEST(ModelAugmentation, NoRolloutsUntilAModelExistsThenEveryNSteps) {
   Acceleration acc(small_config(), TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   Driver d(3);
   for (int i = 0; i < 60; ++i) d.step(acc);  // B reaches 50 but fitting waits for the episode end
@@ -88,8 +88,8 @@ TEST(GPAcceleration, NoRolloutsUntilAModelExistsThenEveryNSteps) {
   }
 }
 
-TEST(GPAcceleration, FitWhenFullMidEpisode) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, FitWhenFullMidEpisode) {
+  ModelAugmentationConfig c = small_config();
   c.fit_at_episode_end = false;
   Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   Driver d(3);
@@ -101,9 +101,9 @@ TEST(GPAcceleration, FitWhenFullMidEpisode) {
   EXPECT_FALSE(acc.on_episode_end());
 }
 
-TEST(GPAcceleration, RebuildResetsTheModelIncrementalKeepsIt) {
+TEST(ModelAugmentation, RebuildResetsTheModelIncrementalKeepsIt) {
   for (ModelFitMode mode : {ModelFitMode::kRebuild, ModelFitMode::kIncremental}) {
-    GPAccelerationConfig c = small_config();
+    ModelAugmentationConfig c = small_config();
     c.fit_mode = mode;
     c.fit_at_episode_end = false;
     Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
@@ -121,8 +121,8 @@ TEST(GPAcceleration, RebuildResetsTheModelIncrementalKeepsIt) {
   }
 }
 
-TEST(GPAcceleration, FitsBInARandomOrder) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, FitsBInARandomOrder) {
+  ModelAugmentationConfig c = small_config();
   c.model_buffer_size = 100;
   TruePendulumModel model;
   model.added_rewards.reserve(100);
@@ -155,10 +155,10 @@ struct ZeroModel : TruePendulumModel {
   }
 };
 
-TEST(GPAcceleration, RecordsTheHeldOutOneStepErrorBeforeEachFit) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, RecordsTheHeldOutOneStepErrorBeforeEachFit) {
+  ModelAugmentationConfig c = small_config();
   c.fit_at_episode_end = false;
-  GPAcceleration<Pendulum, ZeroModel> acc(c, ZeroModel{}, kLow, kHigh, Pcg64(1));
+  ModelAugmentation<Pendulum, ZeroModel> acc(c, ZeroModel{}, kLow, kHigh, Pcg64(1));
   Driver d(3);
   for (int i = 0; i < 50; ++i) d.step(acc, false);
   EXPECT_TRUE(std::isnan(acc.stats().holdout_observation_mse));  // no model before the first fit
@@ -183,8 +183,8 @@ TEST(GPAcceleration, RecordsTheHeldOutOneStepErrorBeforeEachFit) {
   EXPECT_NEAR(acc.stats().holdout_reward_mse, rew_sq / 50.0, 1e-3);
 }
 
-TEST(GPAcceleration, PerfectModelHasZeroHeldOutError) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, PerfectModelHasZeroHeldOutError) {
+  ModelAugmentationConfig c = small_config();
   c.fit_at_episode_end = false;
   Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   Driver d(3);
@@ -194,8 +194,8 @@ TEST(GPAcceleration, PerfectModelHasZeroHeldOutError) {
   EXPECT_LT(acc.stats().holdout_reward_mse, 1e-10);
 }
 
-TEST(GPAcceleration, MinibatchMixesRealAndImaginedByTheFraction) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, MinibatchMixesRealAndImaginedByTheFraction) {
+  ModelAugmentationConfig c = small_config();
   c.imaginary_fraction = 0.25;
   Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   Driver d(3);
@@ -211,8 +211,8 @@ TEST(GPAcceleration, MinibatchMixesRealAndImaginedByTheFraction) {
   EXPECT_EQ((batch.rewards.array() == 5.0f).count(), 48);  // 64 − round(0.25·64)
 }
 
-TEST(GPAcceleration, StartFromNextUsesTheNextObservation) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, StartFromNextUsesTheNextObservation) {
+  ModelAugmentationConfig c = small_config();
   c.start_from_next = true;
   c.rollout.horizon = 1;
   Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
@@ -229,8 +229,8 @@ TEST(GPAcceleration, StartFromNextUsesTheNextObservation) {
   }
 }
 
-TEST(GPAcceleration, SaveLoadResumesBitForBit) {
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, SaveLoadResumesBitForBit) {
+  ModelAugmentationConfig c = small_config();
   c.rollout.sample_predictions = true;
   TruePendulumModel m;
   m.variance = 1e-3;
@@ -259,16 +259,16 @@ TEST(GPAcceleration, SaveLoadResumesBitForBit) {
   corrupt[corrupt.size() / 2] ^= 1;
   const std::string before = b.save();
   EXPECT_THROW(b.load(corrupt), Error);
-  GPAccelerationConfig other = c;
+  ModelAugmentationConfig other = c;
   other.model_buffer_size = 51;
   Acceleration d(other, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   EXPECT_THROW(d.load(saved), Error);
   EXPECT_EQ(b.save(), before);
 }
 
-TEST(GPAcceleration, RejectsInvalidConfiguration) {
-  auto make = [](GPAccelerationConfig c) { Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1)); };
-  GPAccelerationConfig c = small_config();
+TEST(ModelAugmentation, RejectsInvalidConfiguration) {
+  auto make = [](ModelAugmentationConfig c) { Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1)); };
+  ModelAugmentationConfig c = small_config();
   c.model_buffer_size = 0;
   EXPECT_THROW(make(c), Error);
   c = small_config();

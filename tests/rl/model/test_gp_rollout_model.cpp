@@ -1,19 +1,21 @@
-// GPAcceleration with the real GP pair (gp::DynamicsModel through GPDynamicsAdapter).
-#define EIGEN_RUNTIME_NO_MALLOC
-#include "pggpm/rl/gp_dynamics_adapter.hpp"
+// GPRolloutModel: the paper's GP pair learns Pendulum through ModelAugmentation, rolls out
+// accurately without allocating, and saves and loads with the component.
+#include "no_malloc.hpp"  // first: the guard, live in Release too
+
+#include "pggpm/rl/model/gp_rollout_model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "pggpm/envs/pendulum.hpp"
-#include "pggpm/rl/gp_acceleration.hpp"
+#include "pggpm/rl/model/augmentation.hpp"
 
 namespace pggpm::rl {
 namespace {
 
 using envs::Pendulum;
-using Adapter = GPDynamicsAdapter<3, 1>;
+using Model = GPRolloutModel<3, 1>;
 
 struct Policy {
   void operator()(const Eigen::Ref<const Eigen::MatrixXd>& obs, Eigen::Ref<Eigen::MatrixXd> act) const {
@@ -21,18 +23,18 @@ struct Policy {
   }
 };
 
-Adapter make_adapter() {
+Model make_model() {
   gp::DynamicsModelConfig c;
   c.target = gp::TransitionTarget::kDelta;
   // The GP defaults (σn² = 1e-4). With the transition σn² = 1e-6 the transition GP's
   // predictions became NaN after ~200 Pendulum samples (reported to the GP helper).
-  return Adapter(gp::DynamicsModel<3, 1, double>(c), 256);
+  return Model(c, 256);
 }
 
-static_assert(is_acceleration_model_v<Adapter>, "the adapter must satisfy GPAcceleration's Model concept");
+static_assert(is_fittable_model_v<Model>, "GPRolloutModel must be a fittable model");
 
-TEST(GPDynamicsAdapter, LearnsPendulumThroughGPAccelerationAndRollsOutAccurately) {
-  GPAccelerationConfig c;
+TEST(GPRolloutModel, LearnsPendulumThroughModelAugmentationAndRollsOutAccurately) {
+  ModelAugmentationConfig c;
   c.model_buffer_size = 400;
   c.fit_at_episode_end = false;
   c.rollout_batch = 64;
@@ -40,7 +42,7 @@ TEST(GPDynamicsAdapter, LearnsPendulumThroughGPAccelerationAndRollsOutAccurately
   c.rollout.known_reward = false;  // the reward GP
   c.rollout.project = true;
   const Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -2), high = Eigen::VectorXd::Constant(1, 2);
-  GPAcceleration<Pendulum, Adapter> acc(c, make_adapter(), low, high, Pcg64(1));
+  ModelAugmentation<Pendulum, Model> acc(c, make_model(), low, high, Pcg64(1));
   ReplayBuffer<float> real(3, 1, 10000);
   Pendulum env;
   Pcg64 rng(2);
@@ -54,14 +56,18 @@ TEST(GPDynamicsAdapter, LearnsPendulumThroughGPAccelerationAndRollsOutAccurately
   }
   ASSERT_EQ(acc.stats().fits, 2u);
   EXPECT_GT(acc.transition_basis_size(), 10);
+  EXPECT_EQ(acc.model().transition().size(), acc.transition_basis_size());
+  EXPECT_EQ(acc.model().reward().size(), acc.reward_basis_size());
   EXPECT_GT(acc.reward_basis_size(), 10);
   // The second fit's held-out error (the model of 400 samples on 400 new ones).
   EXPECT_LT(acc.stats().holdout_observation_mse, 1e-2);
   EXPECT_LT(acc.stats().holdout_reward_mse, 1.0);
 
-  Eigen::internal::set_is_malloc_allowed(false);
-  const std::uint64_t n = acc.rollout_now(Policy{}, real);
-  Eigen::internal::set_is_malloc_allowed(true);
+  std::uint64_t n = 0;
+  {
+    test::NoMallocScope guard;
+    n = acc.rollout_now(Policy{}, real);
+  }
   ASSERT_EQ(n, 64u);
   // Each imagined transition against the true Pendulum step from the same (s, a).
   double se = 0, re = 0;
@@ -82,12 +88,15 @@ TEST(GPDynamicsAdapter, LearnsPendulumThroughGPAccelerationAndRollsOutAccurately
   EXPECT_LT(obs_mse, 1e-2) << obs_mse;
   EXPECT_LT(rew_mse, 1.0) << rew_mse;
 
-  // save/load of the whole component through the adapter.
-  GPAcceleration<Pendulum, Adapter> copy(c, make_adapter(), low, high, Pcg64(9));
+  // save/load of the whole component with the GP model.
+  ModelAugmentation<Pendulum, Model> copy(c, make_model(), low, high, Pcg64(9));
   copy.load(acc.save());
   EXPECT_EQ(copy.save(), acc.save());
   EXPECT_EQ(copy.transition_basis_size(), acc.transition_basis_size());
 }
+
+// The guard must be live in this build, or the rollout check above proves nothing.
+TEST(GPRolloutModel, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
 
 }  // namespace
 }  // namespace pggpm::rl

@@ -1,4 +1,4 @@
-#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/model/imaginary_rollout.hpp"
 
 #include <gtest/gtest.h>
 
@@ -255,26 +255,6 @@ TEST(ImaginaryRollout, RejectsBadInput) {
   ReplayBuffer<float> wrong(4, 1, 10);
   EXPECT_THROW(rollout.run(pendulum_starts(2), Policy{}, model, rng, wrong), Error);
   EXPECT_EQ(out.size(), 0);
-}
-
-TEST(DDPGActor, MatchesTheAgentPerColumnAcrossChunks) {
-  DDPGConfig config;
-  config.actor_hidden = {16, 16};
-  config.critic_hidden = {16};
-  config.batch_size = 4;  // forces three chunks for 10 columns
-  Pcg64 rng(2);
-  DDPG<float> agent(3, kLow, kHigh, config, rng);
-  DDPGActor<float> actor(agent);
-  const Eigen::MatrixXd obs = pendulum_starts(10);
-  Eigen::MatrixXd actions(1, 10);
-  actor(obs, actions);
-  for (int j = 0; j < 10; ++j) {
-    Eigen::Matrix<double, 1, 1> a;
-    agent.act(obs.col(j), a);
-    EXPECT_NEAR(actions(0, j), a(0), 1e-5) << j;  // GEMM widths may round differently
-  }
-  Eigen::MatrixXd wrong(2, 10);
-  EXPECT_THROW(actor(obs, wrong), Error);
 }
 
 }  // namespace

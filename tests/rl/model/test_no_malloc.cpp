@@ -1,4 +1,4 @@
-// Rollouts, the acceleration component's per-step calls and its fit allocate nothing.
+// Rollouts, the augmentation component's per-step calls and its fit allocate nothing.
 #include "no_malloc.hpp"  // first: the guard, live in Release too
 
 #include <gtest/gtest.h>
@@ -6,15 +6,15 @@
 #include "pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/rl/ddpg.hpp"
-#include "pggpm/rl/gp_acceleration.hpp"
-#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/rl/model/augmentation.hpp"
+#include "pggpm/rl/model/imaginary_rollout.hpp"
 
 namespace pggpm::rl {
 namespace {
 
 using envs::Pendulum;
 
-TEST(RLModelNoMalloc, RolloutAccelerationStepAndFit) {
+TEST(RLModelNoMalloc, RolloutAugmentationStepAndFit) {
   const Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -2), high = Eigen::VectorXd::Constant(1, 2);
   DDPGConfig dc;
   dc.actor_hidden = {32, 32};
@@ -24,7 +24,7 @@ TEST(RLModelNoMalloc, RolloutAccelerationStepAndFit) {
   DDPG<float> agent(3, low, high, dc, init);
   DDPGActor<float> actor(agent);
 
-  GPAccelerationConfig c;
+  ModelAugmentationConfig c;
   c.model_buffer_size = 40;
   c.fit_at_episode_end = false;
   c.rollout_interval = 5;
@@ -33,7 +33,7 @@ TEST(RLModelNoMalloc, RolloutAccelerationStepAndFit) {
   c.rollout.sample_predictions = true;
   c.rollout.known_reward = false;
   c.rollout.max_variance = 1.0;
-  GPAcceleration<Pendulum, test::TruePendulumModel> acc(c, test::TruePendulumModel{}, low, high, Pcg64(2));
+  ModelAugmentation<Pendulum, test::TruePendulumModel> acc(c, test::TruePendulumModel{}, low, high, Pcg64(2));
   ReplayBuffer<float> real(3, 1, 1000);
   ReplayBatch<float> batch(3, 1, 16);
   Pendulum env;
@@ -41,22 +41,26 @@ TEST(RLModelNoMalloc, RolloutAccelerationStepAndFit) {
   Pendulum::Action a;
   Pcg64 rng(3);
   std::uint64_t imagined = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (int t = 0; t < 100; ++t) {
-    a[0] = std::sin(0.3 * t);
-    const auto r = env.step(a);
-    real.add(s, a, r.reward, r.observation, false);
-    acc.on_real_transition(s, a, r.reward, r.observation);  // fits at t = 39, 79
-    imagined += acc.maybe_rollout(actor, real);
-    acc.sample_minibatch(real, rng, batch);
-    s = r.observation;
+  {
+    test::NoMallocScope guard;
+    for (int t = 0; t < 100; ++t) {
+      a[0] = std::sin(0.3 * t);
+      const auto r = env.step(a);
+      real.add(s, a, r.reward, r.observation, false);
+      acc.on_real_transition(s, a, r.reward, r.observation);  // fits at t = 39, 79
+      imagined += acc.maybe_rollout(actor, real);
+      acc.sample_minibatch(real, rng, batch);
+      s = r.observation;
+    }
+    acc.on_episode_end();
   }
-  acc.on_episode_end();
-  Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(acc.stats().fits, 2u);
   EXPECT_GT(imagined, 0u);
   EXPECT_EQ(imagined, acc.stats().imaginary_samples);
 }
+
+// The guard must be live in this build, or the test above proves nothing.
+TEST(RLModelNoMalloc, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }
 
 }  // namespace
 }  // namespace pggpm::rl

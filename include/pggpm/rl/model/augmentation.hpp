@@ -1,6 +1,8 @@
 #pragma once
-// GPAcceleration: the model part of paper Algorithm 2 (SPEC.md §3) as one component that
-// a training loop calls at three points. Plain DDPG is the same loop without it.
+// ModelAugmentation: the model part of paper Algorithm 2 (docs/spec.md §5) as one
+// component that a training loop calls at three points: it learns a model from real
+// transitions and augments the agent's minibatches with transitions imagined by it. Plain
+// DDPG is the same loop without it.
 //
 //   line 11   on_real_transition(s, a, r, s')   B ← B ∪ {(s, a, r, s')}     (R is the loop's)
 //   line 12   maybe_rollout(actor, R)           every N real steps, once M ≠ ∅:
@@ -20,17 +22,8 @@
 // predictions, fit order), given at construction; save()/load() restore it with
 // everything else (B, R_gp, the model, counters), so a run resumes bit for bit.
 //
-// The Model concept (`is_acceleration_model_v<M>`) is the rollout model of
-// imaginary_rollout.hpp plus
-//   void reset();                                     forget every sample
-//   void add(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& a,
-//            double r, const Eigen::Ref<const Eigen::VectorXd>& s_next);   learn one transition
-//   bool empty() const;                               no model yet (M = ∅)
-//   Eigen::Index transition_basis_size() const;       for the counters
-//   Eigen::Index reward_basis_size() const;
-//   std::string save() const;  void load(std::string_view record);
-// predict() is never called with more than rollout_batch columns (rollouts and the
-// held-out error alike). gp_dynamics_adapter.hpp adapts the GP DynamicsModel to it.
+// The model is a fittable model (concepts.hpp); GPRolloutModel (gp_rollout_model.hpp) is
+// the paper's GP model in that form.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -39,14 +32,15 @@
 #include <limits>
 #include <string>
 #include <string_view>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/io/binary.hpp"
-#include "pggpm/rl/imaginary_rollout.hpp"
+#include "pggpm/io/rng_record.hpp"
+#include "pggpm/rl/model/concepts.hpp"
+#include "pggpm/rl/model/imaginary_rollout.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
@@ -56,78 +50,48 @@ enum class ModelFitMode : std::uint8_t {
   kRebuild = 1,      ///< M ← fit(B) from scratch at every fit (Algorithm 1 as printed)
 };
 
-namespace detail {
-template <class M, class = void>
-struct has_acceleration_members : std::false_type {};
-template <class M>
-struct has_acceleration_members<
-    M, std::void_t<decltype(std::declval<M&>().reset()),
-                   decltype(std::declval<M&>().add(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
-                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(), 0.0,
-                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>())),
-                   decltype(std::declval<const M&>().empty()),
-                   decltype(std::declval<const M&>().transition_basis_size()),
-                   decltype(std::declval<const M&>().reward_basis_size()), decltype(std::declval<const M&>().save()),
-                   decltype(std::declval<M&>().load(std::string_view{}))>> : std::true_type {};
-}  // namespace detail
-
-/// True when M is a rollout model that can also be fitted, counted and saved.
-template <class M>
-inline constexpr bool is_acceleration_model_v = is_rollout_model_v<M> && detail::has_acceleration_members<M>::value;
-
-/// Algorithm 2's model settings (everything the paper leaves open). Defaults measured
-/// with the former apps/pggpm_experiments, now train_pendulum (Pendulum, 128-128 networks, 10 agent updates per real
-/// step once the model exists, 4 seeds; the report of issue 5 has the commands); the
-/// paper's own choices are named where it has them.
-struct GPAccelerationConfig {
-  /// |B|: real transitions collected before each fit. 200 = one Pendulum episode, which
-  /// with fit_at_episode_end is "fit after every episode". (|B| = 50 fitted mid-episode
-  /// reached −200 sooner, median 4 episodes, but less stably: final −167 ± 39.)
+/// Algorithm 2's model settings: everything the paper leaves open. Each default's
+/// measurement and its command: docs/measurements.md §2; departures from the paper:
+/// docs/deviations.md.
+struct ModelAugmentationConfig {
+  /// |B|: real transitions collected before each fit (200: one Pendulum episode).
   std::int64_t model_buffer_size = 200;
-  /// Fit at the end of the episode in which B became full (Algorithm 2 line 23). false:
+  /// Fit at the end of the episode in which B became full (Algorithm 2 line 23); false:
   /// fit at the real step that fills B.
   bool fit_at_episode_end = true;
-  /// Incremental measured better than rebuild (median 5 vs 6 episodes to −200, final
-  /// evaluation −145 ± 5 vs −164 ± 31 after 12 episodes, 4 seeds; issue 5 report).
+  /// Grow one model over the run, or rebuild it from B at every fit.
   ModelFitMode fit_mode = ModelFitMode::kIncremental;
-  /// N: real steps between rollout batches. The paper uses the minibatch size (64);
-  /// every step (1) with 10 updates per real step measured best (issue 5 report:
-  /// median 5 episodes to −200 on 4 seeds; k = 3 gave 6).
+  /// N: real steps between rollout batches (the paper: the minibatch size).
   int rollout_interval = 1;
-  /// Start states per rollout batch (paper: N, the minibatch size).
+  /// Start states per rollout batch (the paper: N, the minibatch size).
   int rollout_batch = 64;
-  /// Branch from s' (the next observation of a sampled real transition) instead of s:
-  /// one step beyond the real data. rl::pendulum_comparison_config sets it (with its
-  /// agent settings: median 4.5 episodes to −200 against 5.5 from s, seeds 0–9, 12
-  /// episodes).
+  /// Branch from s' (the next observation of a sampled real transition) instead of s.
   bool start_from_next = false;
   /// round(fraction · batch) of every minibatch comes from R_gp once it is non-empty.
-  /// 0.8 measured (issue 5 report); MBPO uses 0.95 (facts.md §3.4).
   double imaginary_fraction = 0.8;
-  /// R_gp's capacity (a ring: old imagined transitions, made with an older model and
-  /// actor, are overwritten first).
+  /// R_gp's capacity (a ring: the oldest imagined transitions are overwritten first).
   std::int64_t imaginary_capacity = 100000;
   /// k, sampling, known reward, variance bound, projection and rollout noise.
   ImaginaryRolloutConfig rollout;
 
   void validate() const {
     PGGPM_ENSURE(model_buffer_size >= 1 && model_buffer_size <= 10000000,
-                 "GPAccelerationConfig.model_buffer_size must be in [1, 1e7] (got %lld)",
+                 "ModelAugmentationConfig.model_buffer_size must be in [1, 1e7] (got %lld)",
                  static_cast<long long>(model_buffer_size));
-    PGGPM_ENSURE(static_cast<unsigned>(fit_mode) <= 1, "GPAccelerationConfig.fit_mode: unknown value");
-    PGGPM_ENSURE(rollout_interval >= 1, "GPAccelerationConfig.rollout_interval must be >= 1 (got %d)",
+    PGGPM_ENSURE(static_cast<unsigned>(fit_mode) <= 1, "ModelAugmentationConfig.fit_mode: unknown value");
+    PGGPM_ENSURE(rollout_interval >= 1, "ModelAugmentationConfig.rollout_interval must be >= 1 (got %d)",
                  rollout_interval);
-    PGGPM_ENSURE(rollout_batch >= 1, "GPAccelerationConfig.rollout_batch must be >= 1 (got %d)", rollout_batch);
+    PGGPM_ENSURE(rollout_batch >= 1, "ModelAugmentationConfig.rollout_batch must be >= 1 (got %d)", rollout_batch);
     PGGPM_ENSURE(imaginary_fraction >= 0 && imaginary_fraction <= 1,
-                 "GPAccelerationConfig.imaginary_fraction must be in [0, 1] (got %g)", imaginary_fraction);
-    PGGPM_ENSURE(imaginary_capacity >= 1, "GPAccelerationConfig.imaginary_capacity must be >= 1 (got %lld)",
+                 "ModelAugmentationConfig.imaginary_fraction must be in [0, 1] (got %g)", imaginary_fraction);
+    PGGPM_ENSURE(imaginary_capacity >= 1, "ModelAugmentationConfig.imaginary_capacity must be >= 1 (got %lld)",
                  static_cast<long long>(imaginary_capacity));
     rollout.validate();
   }
 };
 
 /// Counters since construction.
-struct GPAccelerationStats {
+struct ModelAugmentationStats {
   std::uint64_t real_transitions = 0;     ///< seen by on_real_transition()
   std::uint64_t fits = 0;                 ///< model fits
   std::uint64_t rollout_batches = 0;      ///< maybe_rollout() calls that rolled out
@@ -141,16 +105,16 @@ struct GPAccelerationStats {
 };
 
 template <class Env, class Model, class Scalar = float>
-class GPAcceleration {
+class ModelAugmentation {
  public:
   static constexpr int S = Env::kObservationDim;
   static constexpr int A = Env::kActionDim;
   using Index = Eigen::Index;
-  static_assert(is_acceleration_model_v<Model>, "Model must satisfy the concept of gp_acceleration.hpp");
+  static_assert(is_fittable_model_v<Model>, "Model must be a fittable model (rl/model/concepts.hpp)");
 
   /// `model` is moved in (its initial state is the empty model M = ∅ unless it already
   /// holds samples); `rng` is this component's stream.
-  GPAcceleration(const GPAccelerationConfig& config, Model model, const Eigen::VectorXd& action_low,
+  ModelAugmentation(const ModelAugmentationConfig& config, Model model, const Eigen::VectorXd& action_low,
                  const Eigen::VectorXd& action_high, Pcg64 rng)
       : config_((config.validate(), config)),
         model_(std::move(model)),
@@ -166,14 +130,14 @@ class GPAcceleration {
         held_act_(A, buffer_capacity(config)),
         order_(static_cast<std::size_t>(buffer_capacity(config))) {}
 
-  const GPAccelerationConfig& config() const { return config_; }
+  const ModelAugmentationConfig& config() const { return config_; }
   const Model& model() const { return model_; }
   Model& model() { return model_; }
   /// B (double precision: the model learns from exactly what the environment returned).
   const ReplayBuffer<double>& model_buffer() const { return buffer_; }
   /// R_gp.
   const ReplayBuffer<Scalar>& imaginary_replay() const { return imaginary_; }
-  const GPAccelerationStats& stats() const { return stats_; }
+  const ModelAugmentationStats& stats() const { return stats_; }
   bool has_model() const { return !model_.empty(); }
   Index transition_basis_size() const { return model_.transition_basis_size(); }
   Index reward_basis_size() const { return model_.reward_basis_size(); }
@@ -208,9 +172,9 @@ class GPAcceleration {
   /// One rollout batch regardless of the step counter (needs a model and a non-empty R).
   template <class Actor>
   std::uint64_t rollout_now(Actor&& actor, const ReplayBuffer<Scalar>& real) {
-    PGGPM_ENSURE(!model_.empty(), "GPAcceleration::rollout_now: there is no model yet");
+    PGGPM_ENSURE(!model_.empty(), "ModelAugmentation::rollout_now: there is no model yet");
     PGGPM_ENSURE(real.observation_dim() == S && real.action_dim() == A,
-                 "GPAcceleration: the real replay holds %lld/%lld-dimensional transitions, the environment %d/%d",
+                 "ModelAugmentation: the real replay holds %lld/%lld-dimensional transitions, the environment %d/%d",
                  static_cast<long long>(real.observation_dim()), static_cast<long long>(real.action_dim()), S, A);
     real.sample(rng_, start_batch_);
     if (config_.start_from_next) starts_ = start_batch_.next_observations.template cast<double>();
@@ -277,9 +241,8 @@ class GPAcceleration {
     w.pod(stats_.stopped_invalid);
     w.pod(stats_.holdout_observation_mse);
     w.pod(stats_.holdout_reward_mse);
-    rng_.save(w);
-    // An empty buffer is stored as a flag only (io::BinaryReader::matrix passes a null
-    // pointer to memcpy for a 0-column matrix, which UBSan rejects).
+    io::write_pcg64(w, rng_);
+    // B and R_gp: a flag each, then the buffer's record when it is not empty.
     w.boolean(!buffer_.empty());
     if (!buffer_.empty()) w.record(buffer_.save());
     w.boolean(!imaginary_.empty());
@@ -293,17 +256,17 @@ class GPAcceleration {
   /// in place (last), so a record whose model part is bad leaves the model as that load()
   /// leaves it and everything else unchanged.
   void load(std::string_view record) {
-    io::BinaryReader r(record, kTag, kVersion, "GP acceleration");
+    io::BinaryReader r(record, kTag, kVersion, "model augmentation");
     const auto b = r.pod<std::int64_t>(), n = r.pod<std::int64_t>(), c = r.pod<std::int64_t>();
     PGGPM_ENSURE(b == config_.model_buffer_size && n == config_.rollout_batch && c == config_.imaginary_capacity,
-                 "GP acceleration: stored |B|/rollout_batch/imaginary_capacity %lld/%lld/%lld differ from this "
+                 "model augmentation: stored |B|/rollout_batch/imaginary_capacity %lld/%lld/%lld differ from this "
                  "configuration's %lld/%lld/%lld",
                  static_cast<long long>(b), static_cast<long long>(n), static_cast<long long>(c),
                  static_cast<long long>(config_.model_buffer_size), static_cast<long long>(config_.rollout_batch),
                  static_cast<long long>(config_.imaginary_capacity));
     const auto since = r.pod<std::int64_t>();
-    PGGPM_ENSURE(since >= 0, "GP acceleration: corrupt step counter");
-    GPAccelerationStats st;
+    PGGPM_ENSURE(since >= 0, "model augmentation: corrupt step counter");
+    ModelAugmentationStats st;
     st.real_transitions = r.pod<std::uint64_t>();
     st.fits = r.pod<std::uint64_t>();
     st.rollout_batches = r.pod<std::uint64_t>();
@@ -312,8 +275,7 @@ class GPAcceleration {
     st.stopped_invalid = r.pod<std::uint64_t>();
     st.holdout_observation_mse = r.pod<double>();
     st.holdout_reward_mse = r.pod<double>();
-    Pcg64 rng;
-    rng.load(r);
+    const Pcg64 rng = io::read_pcg64(r);
     const bool has_buffer = r.boolean();
     const std::string_view buffer_record = has_buffer ? r.record() : std::string_view{};
     const bool has_imaginary = r.boolean();
@@ -334,7 +296,7 @@ class GPAcceleration {
 
  private:
   /// B holds up to one episode more than |B| when fitting waits for the episode's end.
-  static Index buffer_capacity(const GPAccelerationConfig& c) {
+  static Index buffer_capacity(const ModelAugmentationConfig& c) {
     const Index extra = c.fit_at_episode_end ? std::max<Index>(Env::kMaxEpisodeSteps, 1) : 0;
     return static_cast<Index>(c.model_buffer_size) + extra;
   }
@@ -369,7 +331,7 @@ class GPAcceleration {
     return {held_obs_.leftCols(n), held_act_.leftCols(n)};
   }
 
-  GPAccelerationConfig config_;
+  ModelAugmentationConfig config_;
   Model model_;
   ImaginaryRollout<Env, Scalar> rollout_;
   ReplayBuffer<double> buffer_;
@@ -382,7 +344,7 @@ class GPAcceleration {
   Eigen::MatrixXd held_obs_, held_act_;
   std::vector<Index> order_;
   Index steps_since_rollout_ = 0;
-  GPAccelerationStats stats_;
+  ModelAugmentationStats stats_;
 };
 
 }  // namespace pggpm::rl

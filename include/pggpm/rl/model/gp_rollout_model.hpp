@@ -1,14 +1,16 @@
 #pragma once
-// GPDynamicsAdapter: gp::DynamicsModel (the transition + reward GP pair) as the Model of
-// rl/imaginary_rollout.hpp and rl/gp_acceleration.hpp.
+// GPRolloutModel: the paper's model M, a transition GP and a reward GP
+// (gp::DynamicsModel), as the fittable rollout model of concepts.hpp: what
+// ModelAugmentation fits and ImaginaryRollout rolls out. The default model of
+// rl::TrainingLoop.
 //
 //   predict   DynamicsModel::predict into preallocated buffers; the rollout's one variance
 //             per input is the largest of the S per-entry next-state variances (the
 //             conservative choice for the variance bound; sampling then draws every entry
 //             with that variance). Reward mean and variance pass through.
-//   add       DynamicsModel::add (one real transition, in the order GPAcceleration fits B).
+//   add       DynamicsModel::add (one real transition, in the order ModelAugmentation fits B).
 //
-// The model's scalings must be fixed at construction (kNone or kBounds): GPAcceleration
+// The model's scalings must be fixed at construction (kNone or kBounds): ModelAugmentation
 // adds transitions one at a time, so kStatistics scaling (frozen from the first batch)
 // is refused here. predict() allocates nothing for batches up to max_batch.
 
@@ -22,39 +24,61 @@
 
 namespace pggpm::rl {
 
-template <int S, int A>
-class GPDynamicsAdapter {
- public:
-  using Model = gp::DynamicsModel<S, A, double>;
+/// The GP model's settings the loop starts from (LoopConfig::model): the paper's kernels
+/// and budgets (gp::DynamicsModelConfig) with Δs transition targets, whose prior mean 0
+/// predicts "no change" for an input far from the data (docs/deviations.md), and no
+/// scaling. The ModelAugmentationConfig defaults were measured with it.
+inline gp::DynamicsModelConfig default_model_config() {
+  gp::DynamicsModelConfig c;
+  c.target = gp::TransitionTarget::kDelta;
+  return c;
+}
 
-  explicit GPDynamicsAdapter(Model model, Eigen::Index max_batch = 1024)
-      : model_(std::move(model)),
+template <int S, int A>
+class GPRolloutModel {
+ public:
+  using GP = gp::DynamicsModel<S, A, double>;
+  using TransitionGP = typename GP::TransitionGP;
+  using RewardGP = typename GP::RewardGP;
+
+  /// A new (empty) model from its configuration; predict() takes up to max_batch columns.
+  explicit GPRolloutModel(const gp::DynamicsModelConfig& config, Eigen::Index max_batch = 1024)
+      : GPRolloutModel(GP(config), max_batch) {}
+
+  /// Wraps an existing GP pair (which may already hold samples).
+  explicit GPRolloutModel(GP gp, Eigen::Index max_batch = 1024)
+      : gp_(std::move(gp)),
         mean_(S, max_batch),
         variance_(S, max_batch),
         reward_(max_batch),
         reward_variance_(max_batch),
         states_(S, max_batch),
         actions_(A, max_batch) {
-    PGGPM_ENSURE(model_.scaling_frozen(),
-                 "GPDynamicsAdapter: the model's scaling must be fixed (kNone or kBounds), not kStatistics");
-    PGGPM_ENSURE(max_batch >= 1, "GPDynamicsAdapter: max_batch must be at least 1");
+    PGGPM_ENSURE(gp_.scaling_frozen(),
+                 "GPRolloutModel: the model's scaling must be fixed (kNone or kBounds), not kStatistics");
+    PGGPM_ENSURE(max_batch >= 1, "GPRolloutModel: max_batch must be at least 1");
   }
 
-  const Model& model() const { return model_; }
+  /// The transition and reward GPs together (scalings, targets, save/load).
+  const GP& gp() const { return gp_; }
+  /// The transition GP (the S outputs of s' or Δs on x = [s; a]).
+  const TransitionGP& transition() const { return gp_.transition(); }
+  /// The reward GP.
+  const RewardGP& reward() const { return gp_.reward(); }
 
   void predict(const Eigen::Ref<const Eigen::MatrixXd>& obs, const Eigen::Ref<const Eigen::MatrixXd>& act,
                Eigen::Ref<Eigen::MatrixXd> next, Eigen::Ref<Eigen::RowVectorXd> next_var,
                Eigen::Ref<Eigen::RowVectorXd> reward, Eigen::Ref<Eigen::RowVectorXd> reward_var) {
     const Eigen::Index n = obs.cols();
-    PGGPM_ENSURE(n <= mean_.cols(), "GPDynamicsAdapter::predict: batch of %lld, at most %lld",
+    PGGPM_ENSURE(n <= mean_.cols(), "GPRolloutModel::predict: batch of %lld, at most %lld",
                  static_cast<long long>(n), static_cast<long long>(mean_.cols()));
     PGGPM_ENSURE(obs.rows() == S && act.rows() == A && act.cols() == n,
-                 "GPDynamicsAdapter::predict: observations %lldx%lld, actions %lldx%lld (expected %d and %d rows)",
+                 "GPRolloutModel::predict: observations %lldx%lld, actions %lldx%lld (expected %d and %d rows)",
                  static_cast<long long>(obs.rows()), static_cast<long long>(n), static_cast<long long>(act.rows()),
                  static_cast<long long>(act.cols()), S, A);
     states_.leftCols(n) = obs;  // fixed-row copies: DynamicsModel takes S×n / A×n batches
     actions_.leftCols(n) = act;
-    model_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n),
+    gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n),
                    reward_.head(n), reward_variance_.head(n));
     next = mean_.leftCols(n);
     if (next_var.size() > 0) next_var = variance_.leftCols(n).colwise().maxCoeff();
@@ -62,19 +86,19 @@ class GPDynamicsAdapter {
     if (reward_var.size() > 0) reward_var = reward_variance_.head(n).transpose();
   }
 
-  void reset() { model_.reset(); }
+  void reset() { gp_.reset(); }
   void add(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& a, double r,
            const Eigen::Ref<const Eigen::VectorXd>& s_next) {
-    model_.add(s, a, r, s_next);
+    gp_.add(s, a, r, s_next);
   }
-  bool empty() const { return model_.transition().empty(); }
-  Eigen::Index transition_basis_size() const { return model_.transition().size(); }
-  Eigen::Index reward_basis_size() const { return model_.reward().size(); }
-  std::string save() const { return model_.save(); }
-  void load(std::string_view record) { model_.load(record); }
+  bool empty() const { return gp_.transition().empty(); }
+  Eigen::Index transition_basis_size() const { return gp_.transition().size(); }
+  Eigen::Index reward_basis_size() const { return gp_.reward().size(); }
+  std::string save() const { return gp_.save(); }
+  void load(std::string_view record) { gp_.load(record); }
 
  private:
-  Model model_;
+  GP gp_;
   Eigen::Matrix<double, S, Eigen::Dynamic> mean_, variance_;
   Eigen::VectorXd reward_, reward_variance_;
   Eigen::Matrix<double, S, Eigen::Dynamic> states_;

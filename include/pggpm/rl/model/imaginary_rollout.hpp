@@ -1,5 +1,5 @@
 #pragma once
-// Imaginary rollouts (paper Algorithm 2, lines 13–15; SPEC.md §3; facts.md §5.4): from a
+// Imaginary rollouts (paper Algorithm 2, lines 13–15; docs/spec.md §5.2): from a
 // batch of real start observations, act with the current actor plus exploration noise,
 // let a model predict the next observation (and the reward, unless the environment's
 // known reward is used), and store every imagined transition in a replay buffer (R_gp).
@@ -22,63 +22,30 @@
 // observations are rounded to Scalar before they are used, so the stored transition is
 // exactly the one that was simulated and the next step starts from exactly the stored s'.
 //
-// The Model concept (`is_rollout_model_v<M, S, A>`), minimal so that a test can plug in
-// the true dynamics and the GP model plugs in through a thin adapter:
-//
-//   void predict(const Eigen::Ref<const Eigen::MatrixXd>& observations,   // S×n
-//                const Eigen::Ref<const Eigen::MatrixXd>& actions,        // A×n
-//                Eigen::Ref<Eigen::MatrixXd> next_mean,                   // S×n, always
-//                Eigen::Ref<Eigen::RowVectorXd> next_variance,            // 1×n or 1×0
-//                Eigen::Ref<Eigen::RowVectorXd> reward_mean,              // 1×n or 1×0
-//                Eigen::Ref<Eigen::RowVectorXd> reward_variance);         // 1×n or 1×0
-//
-// An output with zero columns is not wanted (the model may skip that work). Variances
-// are the predictive variance of each output (one value per input: a GP whose outputs
-// share a kernel has one latent variance per input); the model decides whether the
-// observation noise is included. predict() must not allocate for the rollout to be
-// allocation-free.
+// The model is a rollout model (concepts.hpp).
 //
 // The actor is any callable `actor(const Eigen::Ref<const Eigen::MatrixXd>& obs (S×n),
-// Eigen::Ref<Eigen::MatrixXd> actions (A×n))`; `DDPGActor` adapts rl::DDPG's batched
-// actor to it (float networks, chunked to the network's batch capacity).
+// Eigen::Ref<Eigen::MatrixXd> actions (A×n))`; rl::DDPGActor (ddpg.hpp) adapts the agent's
+// batched actor to it.
 //
 // run() allocates nothing after construction (given an allocation-free model and actor).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <type_traits>
-#include <utility>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
-#include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/model/concepts.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
 
-namespace detail {
-template <class M, class = void>
-struct has_rollout_predict : std::false_type {};
-template <class M>
-struct has_rollout_predict<
-    M, std::void_t<decltype(std::declval<M&>().predict(
-           std::declval<const Eigen::Ref<const Eigen::MatrixXd>&>(),
-           std::declval<const Eigen::Ref<const Eigen::MatrixXd>&>(), std::declval<Eigen::Ref<Eigen::MatrixXd>>(),
-           std::declval<Eigen::Ref<Eigen::RowVectorXd>>(), std::declval<Eigen::Ref<Eigen::RowVectorXd>>(),
-           std::declval<Eigen::Ref<Eigen::RowVectorXd>>()))>> : std::true_type {};
-}  // namespace detail
-
-/// True when M provides the batched predict() of the Model concept above.
-template <class M>
-inline constexpr bool is_rollout_model_v = detail::has_rollout_predict<M>::value;
-
-/// Settings of one batch of k-step rollouts. Defaults: the measured PGGPM defaults (see
-/// GPAccelerationConfig, which forwards its fields here).
+/// Settings of one batch of k-step rollouts (ModelAugmentationConfig::rollout).
 struct ImaginaryRolloutConfig {
-  /// k, model steps per branch. MBPO uses k = 1 on InvertedPendulum (facts.md §3.4);
-  /// "shallow rollouts, because model error compounds" (SPEC §3).
+  /// k, model steps per branch (docs/measurements.md, docs/deviations.md).
   int horizon = 1;
   /// Exploration noise σ as a fraction of the action half-range (as TrainingConfig's
   /// noise_sigma): 0.1, rl-zoo Pendulum / cleanrl.
@@ -87,7 +54,7 @@ struct ImaginaryRolloutConfig {
   /// of using the mean. The paper does not say; the mean is the default.
   bool sample_predictions = false;
   /// Use the environment's known reward Env::reward(s, a) instead of the model's (the
-  /// paper learns a reward GP; facts.md §5.4 suggests the analytic reward for ablation).
+  /// paper learns a reward GP: docs/deviations.md).
   bool known_reward = true;
   /// A branch stops (the transition is dropped) when a predictive variance exceeds this
   /// bound. ∞: never.
@@ -156,7 +123,7 @@ class ImaginaryRollout {
   template <class Model, class Actor>
   RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
                    ReplayBuffer<Scalar>& out) {
-    static_assert(is_rollout_model_v<Model>, "Model must provide the batched predict() of imaginary_rollout.hpp");
+    static_assert(is_rollout_model_v<Model>, "Model must be a rollout model (rl/model/concepts.hpp)");
     PGGPM_ENSURE(starts.rows() == S && starts.cols() <= max_branches_,
                  "ImaginaryRollout::run: starts are %lldx%lld, expected %d rows and at most %lld columns",
                  static_cast<long long>(starts.rows()), static_cast<long long>(starts.cols()), S,
@@ -236,39 +203,6 @@ class ImaginaryRollout {
   Eigen::VectorXd low_, high_, sigma_;
   Eigen::MatrixXd x_, a_, next_;
   Eigen::RowVectorXd next_var_, reward_, reward_var_;
-};
-
-/// rl::DDPG's deterministic batched actor as a rollout actor: converts to the agent's
-/// scalar and calls act_batch() in chunks of at most the network's batch capacity.
-template <class Scalar = float>
-class DDPGActor {
- public:
-  explicit DDPGActor(DDPG<Scalar>& agent)
-      : agent_(&agent),
-        chunk_(agent.actor().max_batch()),
-        obs_(agent.observation_dim(), agent.actor().max_batch()),
-        act_(agent.action_dim(), agent.actor().max_batch()) {}
-
-  void operator()(const Eigen::Ref<const Eigen::MatrixXd>& observations, Eigen::Ref<Eigen::MatrixXd> actions) {
-    PGGPM_ENSURE(observations.rows() == agent_->observation_dim() && actions.rows() == agent_->action_dim() &&
-                     actions.cols() == observations.cols(),
-                 "DDPGActor: observations %lldx%lld and actions %lldx%lld do not match the agent (%lld, %lld)",
-                 static_cast<long long>(observations.rows()), static_cast<long long>(observations.cols()),
-                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
-                 static_cast<long long>(agent_->observation_dim()), static_cast<long long>(agent_->action_dim()));
-    for (Eigen::Index begin = 0; begin < observations.cols(); begin += chunk_) {
-      const Eigen::Index n = std::min(chunk_, observations.cols() - begin);
-      obs_.leftCols(n) = observations.middleCols(begin, n).template cast<Scalar>();
-      agent_->act_batch(obs_.leftCols(n), act_.leftCols(n));
-      actions.middleCols(begin, n) = act_.leftCols(n).template cast<double>();
-    }
-  }
-
- private:
-  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  DDPG<Scalar>* agent_;
-  Eigen::Index chunk_;
-  Matrix obs_, act_;
 };
 
 }  // namespace pggpm::rl
