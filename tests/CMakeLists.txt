@@ -10,9 +10,9 @@ function(pggpm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# One folder per area of include/pggpm (rl/model is added by rl), each with its own
-# CMakeLists.txt; a missing one is an error, not a silently smaller suite.
-foreach(area core io envs gp nn rl apps)
+# The kit (support) and one folder per area of include/pggpm (rl/model is added by rl),
+# each with its own CMakeLists.txt; a missing one is an error, not a smaller suite.
+foreach(area support core io envs gp nn rl apps)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     message(FATAL_ERROR "tests/${area}/CMakeLists.txt is missing")
   endif()

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "eigen_matchers.hpp"
 #include "pggpm/pggpm.hpp"
 
 namespace pggpm {
@@ -51,27 +52,27 @@ template class rl::TrainingLoop<envs::Pendulum, double>;
 
 namespace {
 
-// The same 30 samples of a smooth 3-input function into a GP of each kind: the
-// predictions agree with the double, fixed-size GP (float to its precision).
+// The same 30 samples of a smooth function of x = [s; a] (S = 3, A = 1) into a GP of
+// each kind: the predictions agree with the double, fixed-size GP (float to its precision).
 template <class GP>
 Eigen::VectorXd gp_means() {
   using S = typename GP::Scalar;
   gp::SparseOnlineGPConfig c;
   c.kernel.length_scales = Eigen::VectorXd::Constant(1, 1.5);
   c.budget = 20;
-  GP g(c, 2, 1, 3);
+  GP g(c, 3, 1, 3);
   for (int i = 0; i < 30; ++i) {
     const double u = 0.37 * i, v = std::sin(1.3 * i), w = std::cos(0.7 * i);
-    typename GP::Input x(3);
-    x << S(std::sin(u)), S(v), S(w);
+    typename GP::Input x(4);
+    x << S(std::sin(u)), S(v), S(w), S(0.5 * v * w);
     typename GP::Output y(3);
     y << S(std::sin(u) * v), S(v + w), S(w * w);
     (void)g.add(x, y);
   }
   Eigen::VectorXd out(12);
   for (int k = 0; k < 4; ++k) {
-    typename GP::Input x(3);
-    x << S(0.1 * k), S(0.2), S(-0.3 * k);
+    typename GP::Input x(4);
+    x << S(0.1 * k), S(0.2), S(-0.3 * k), S(0.1);
     typename GP::Output mean(3);
     g.predict(x, mean);
     out.segment(3 * k, 3) = mean.template cast<double>();
@@ -81,9 +82,10 @@ Eigen::VectorXd gp_means() {
 
 TEST(Instantiation, SparseOnlineGPAgreesAcrossScalarsAndSizes) {
   const Eigen::VectorXd reference = gp_means<gp::SparseOnlineGP<3, 1, 3, double>>();
-  EXPECT_LT((gp_means<gp::SparseOnlineGP<Dyn, Dyn, Dyn, double>>() - reference).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((gp_means<gp::SparseOnlineGP<3, 1, 3, float>>() - reference).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_LT((gp_means<gp::SparseOnlineGP<Dyn, Dyn, Dyn, float>>() - reference).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_TRUE(test::IsNear(gp_means<gp::SparseOnlineGP<Dyn, Dyn, Dyn, double>>(), reference, 1e-12));
+  EXPECT_TRUE(test::IsNear(gp_means<gp::SparseOnlineGP<3, 1, 3, float>>(), reference, 1e-3));
+  EXPECT_TRUE(test::IsNear(gp_means<gp::SparseOnlineGP<Dyn, Dyn, Dyn, float>>(), reference, 1e-3));
+  EXPECT_GT(reference.cwiseAbs().maxCoeff(), 1e-2) << "a zero mean would agree trivially";
 }
 
 // One DDPG agent per scalar from the same stream: the same actions (float to its precision).
@@ -107,7 +109,7 @@ Eigen::VectorXd ddpg_actions() {
 
 TEST(Instantiation, DDPGAgreesAcrossScalars) {
   const Eigen::VectorXd d = ddpg_actions<double>(), f = ddpg_actions<float>();
-  EXPECT_LT((d - f).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_TRUE(test::IsNear(f, d, 1e-5));
   EXPECT_GT(d.cwiseAbs().maxCoeff(), 1e-4) << "a zero policy would agree trivially";
 }
 

@@ -1,0 +1,2 @@
+# The shared test kit's own tests.
+pggpm_add_test(test_support test_support.cpp)
