@@ -17,6 +17,7 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/fp.hpp"
+#include "pggpm/io/rng_record.hpp"
 
 namespace pggpm::envs {
 namespace {
@@ -123,13 +124,13 @@ void LunarLander::build_world() {
   std::array<double, kChunks + 1> height;
   for (auto& h : height) h = rng_.uniform(0.0, kH / 2);
   terrain_draws_ = height;
-  double chunk_x[kChunks];
-  for (int i = 0; i < kChunks; ++i) chunk_x[i] = kW / (kChunks - 1) * i;
-  for (int i = kChunks / 2 - 2; i <= kChunks / 2 + 2; ++i) height[static_cast<std::size_t>(i)] = kHelipadY;
-  for (int i = 0; i < kChunks; ++i) {
-    const double prev = height[static_cast<std::size_t>((i + kChunks) % (kChunks + 1))];  // Python's height[-1]
-    terrain_heights_[static_cast<std::size_t>(i)] =
-        0.33 * ((prev + height[static_cast<std::size_t>(i)]) + height[static_cast<std::size_t>(i + 1)]);
+  constexpr std::size_t kN = kChunks;  // chunk vertices; heights has kN + 1 entries
+  double chunk_x[kN];
+  for (std::size_t i = 0; i < kN; ++i) chunk_x[i] = kW / (kChunks - 1) * static_cast<double>(i);
+  for (std::size_t i = kN / 2 - 2; i <= kN / 2 + 2; ++i) height[i] = kHelipadY;
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double prev = height[(i + kN) % (kN + 1)];  // Python's height[-1] at i = 0
+    terrain_heights_[i] = 0.33 * ((prev + height[i]) + height[i + 1]);
   }
 
   b2BodyDef moon_def;  // static
@@ -137,10 +138,9 @@ void LunarLander::build_world() {
   b2EdgeShape floor;
   floor.SetTwoSided(vec(0.0, 0.0), vec(kW, 0.0));
   w.moon->CreateFixture(&floor, 0.0f);  // pybox2d's `shapes=`: default friction 0.2
-  for (int i = 0; i < kChunks - 1; ++i) {
+  for (std::size_t i = 0; i + 1 < kN; ++i) {
     b2EdgeShape edge;
-    edge.SetTwoSided(vec(chunk_x[i], terrain_heights_[static_cast<std::size_t>(i)]),
-                     vec(chunk_x[i + 1], terrain_heights_[static_cast<std::size_t>(i + 1)]));
+    edge.SetTwoSided(vec(chunk_x[i], terrain_heights_[i]), vec(chunk_x[i + 1], terrain_heights_[i + 1]));
     b2FixtureDef fd;
     fd.shape = &edge;
     fd.density = 0.0f;
@@ -298,8 +298,8 @@ LunarLanderBodies LunarLander::bodies() const {
 void LunarLander::save(io::BinaryWriter& w) const {
   w.pod(gravity_);
   w.boolean(has_state_);
-  episode_rng_.save(w);
-  rng_.save(w);
+  io::write_pcg64(w, episode_rng_);
+  io::write_pcg64(w, rng_);
   w.pod(static_cast<std::int64_t>(elapsed_steps_));
   w.pod(static_cast<std::uint64_t>(actions_.size()));
   for (const auto& a : actions_) {
@@ -311,9 +311,8 @@ void LunarLander::save(io::BinaryWriter& w) const {
 void LunarLander::load(io::BinaryReader& r) {
   const auto gravity = r.pod<double>();
   const bool has_state = r.boolean();
-  Pcg64 episode_rng, rng;
-  episode_rng.load(r);
-  rng.load(r);
+  const Pcg64 episode_rng = io::read_pcg64(r);
+  const Pcg64 rng = io::read_pcg64(r);
   const auto steps = r.pod<std::int64_t>();
   const auto count = r.pod<std::uint64_t>();
   PGGPM_ENSURE(gravity == gravity_, "%s: saved LunarLander has gravity %g, this environment has %g", r.what(), gravity,

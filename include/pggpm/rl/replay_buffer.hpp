@@ -12,7 +12,10 @@
 // DDPG calls it with no second buffer.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <new>
 #include <string>
 
 #include "pggpm/core/assert.hpp"
@@ -57,11 +60,21 @@ class ReplayBuffer {
                  static_cast<long long>(observation_dim), static_cast<long long>(action_dim));
     PGGPM_ENSURE(capacity >= 1, "ReplayBuffer: capacity must be at least 1 (got %lld)",
                  static_cast<long long>(capacity));
-    observations_ = Matrix::Zero(observation_dim, capacity);
-    actions_ = Matrix::Zero(action_dim, capacity);
-    rewards_ = Row::Zero(capacity);
-    next_observations_ = Matrix::Zero(observation_dim, capacity);
-    terminated_ = Row::Zero(capacity);
+#if PGGPM_HAS_EXCEPTIONS
+    try {
+#endif
+      observations_ = Matrix::Zero(observation_dim, capacity);
+      actions_ = Matrix::Zero(action_dim, capacity);
+      rewards_ = Row::Zero(capacity);
+      next_observations_ = Matrix::Zero(observation_dim, capacity);
+      terminated_ = Row::Zero(capacity);
+#if PGGPM_HAS_EXCEPTIONS
+    } catch (const std::bad_alloc&) {  // a capacity this machine cannot hold: bad input, named
+      PGGPM_ENSURE(false, "ReplayBuffer: cannot allocate %lld transitions (%.3g GB)", static_cast<long long>(capacity),
+                   static_cast<double>(capacity) * static_cast<double>(2 * observation_dim + action_dim + 2) *
+                       static_cast<double>(sizeof(Scalar)) / 1e9);
+    }
+#endif
   }
 
   Index observation_dim() const { return observation_dim_; }
@@ -85,6 +98,17 @@ class ReplayBuffer {
     PGGPM_ENSURE(observation.allFinite() && action.allFinite() && next_observation.allFinite() &&
                      std::isfinite(reward),
                  "ReplayBuffer::add: transition contains NaN or infinity");
+    // What is stored is the Scalar value: a finite double beyond Scalar's range (1e39 for
+    // float) would be stored as infinity. Checked in double, before any cast.
+    const auto fits = [](double v) { return std::abs(v) <= static_cast<double>(std::numeric_limits<Scalar>::max()); };
+    bool representable = fits(reward);
+    for (Index r = 0; r < observation_dim_; ++r)
+      representable = representable && fits(static_cast<double>(observation.coeff(r))) &&
+                      fits(static_cast<double>(next_observation.coeff(r)));
+    for (Index r = 0; r < action_dim_; ++r) representable = representable && fits(static_cast<double>(action.coeff(r)));
+    PGGPM_ENSURE(representable, "ReplayBuffer::add: a value of the transition is outside the range of the buffer's "
+                                "%zu-byte scalar (|x| > %g)", sizeof(Scalar),
+                 static_cast<double>(std::numeric_limits<Scalar>::max()));
     const Index i = next_;
     // Element loops: tiny fixed-size inputs into a dynamic column (GCC 12 warns about the
     // vectorised path of the equivalent Eigen assignment).
