@@ -258,7 +258,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     p.episode = r.episode;
     p.train_return = r.train_return;
     p.eval_mean = r.evaluation.mean;
-    p.basis = loop.acceleration() ? static_cast<long long>(r.transition_basis) : -1;
+    p.basis = loop.augmentation() ? static_cast<long long>(r.transition_basis) : -1;
     p.elapsed_seconds = row.wall_seconds;
     c.progress.update(p);
     if (g_episodes_run.fetch_add(1) + 1 == env_count("PGGPM_TEST_SIGINT_AFTER_EPISODE")) ::raise(SIGINT);
@@ -336,8 +336,8 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   const double transition_bytes = (2 * S + A + 2) * f;  // s, a, r, s', terminated
   m.check("replay_capacity", static_cast<double>(c.training.replay_capacity), 1e9,
           static_cast<double>(c.training.replay_capacity) * transition_bytes, "the real replay buffer");
-  m.check("imaginary_capacity", static_cast<double>(c.acceleration.imaginary_capacity), 1e9,
-          model ? static_cast<double>(c.acceleration.imaginary_capacity) * transition_bytes : 0,
+  m.check("imaginary_capacity", static_cast<double>(c.augmentation.imaginary_capacity), 1e9,
+          model ? static_cast<double>(c.augmentation.imaginary_capacity) * transition_bytes : 0,
           "the imaginary replay buffer");
   // Networks: parameters of the net, its target, its gradient and two Adam moments.
   const auto check_widths = [&](const char* field, const std::vector<int>& hidden, std::size_t max_layers,
@@ -371,14 +371,14 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
     };
     gp("transition_budget", c.model.transition.budget);
     gp("reward_budget", c.model.reward.budget);
-    m.check("model_buffer_size", static_cast<double>(c.acceleration.model_buffer_size), 1e7,
-            static_cast<double>(c.acceleration.model_buffer_size) * (2 * S + A + 1) * d * 2,
+    m.check("model_buffer_size", static_cast<double>(c.augmentation.model_buffer_size), 1e7,
+            static_cast<double>(c.augmentation.model_buffer_size) * (2 * S + A + 1) * d * 2,
             "the model's transition buffer");
-    const double branches = c.acceleration.rollout_batch;
+    const double branches = c.augmentation.rollout_batch;
     const double budget = static_cast<double>(std::max(c.model.transition.budget, c.model.reward.budget));
     m.check("rollout_batch", branches, 1e7, branches * (budget + 8 * (S + A)) * d * 2,
             "one rollout batch's predictions");
-    m.check("horizon", c.acceleration.rollout.horizon, 1e6, 0, "rollouts");
+    m.check("horizon", c.augmentation.rollout.horizon, 1e6, 0, "rollouts");
   }
   m.check("episodes", s.episodes, 1e8, s.episodes * 256.0, "the run's CSV rows");
   m.check("eval_episodes", c.training.eval_episodes, 1e7, c.training.eval_episodes * d, "evaluation returns");
@@ -484,7 +484,7 @@ int train(int argc, char** argv) {
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
     check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
     gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
-    rl::GPDynamicsAdapter<Pendulum::kObservationDim, Pendulum::kActionDim> adapter(std::move(probe));
+    rl::GPRolloutModel<Pendulum::kObservationDim, Pendulum::kActionDim> model(std::move(probe));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());
     return pggpm::apps::kExitBadInput;

@@ -17,6 +17,7 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/fp.hpp"
+#include "pggpm/io/rng_record.hpp"
 
 namespace pggpm::envs {
 namespace {
@@ -297,8 +298,8 @@ LunarLanderBodies LunarLander::bodies() const {
 void LunarLander::save(io::BinaryWriter& w) const {
   w.pod(gravity_);
   w.boolean(has_state_);
-  episode_rng_.save(w);
-  rng_.save(w);
+  io::write_pcg64(w, episode_rng_);
+  io::write_pcg64(w, rng_);
   w.pod(static_cast<std::int64_t>(elapsed_steps_));
   w.pod(static_cast<std::uint64_t>(actions_.size()));
   for (const auto& a : actions_) {
@@ -310,9 +311,8 @@ void LunarLander::save(io::BinaryWriter& w) const {
 void LunarLander::load(io::BinaryReader& r) {
   const auto gravity = r.pod<double>();
   const bool has_state = r.boolean();
-  Pcg64 episode_rng, rng;
-  episode_rng.load(r);
-  rng.load(r);
+  const Pcg64 episode_rng = io::read_pcg64(r);
+  const Pcg64 rng = io::read_pcg64(r);
   const auto steps = r.pod<std::int64_t>();
   const auto count = r.pod<std::uint64_t>();
   PGGPM_ENSURE(gravity == gravity_, "%s: saved LunarLander has gravity %g, this environment has %g", r.what(), gravity,
