@@ -35,8 +35,7 @@ Eigen::MatrixXd random_inputs(Eigen::Index n, std::uint64_t seed) {
 }
 Eigen::MatrixXd targets(const Eigen::MatrixXd& X) {
   Eigen::MatrixXd Y(3, X.cols());
-  for (Eigen::Index i = 0; i < X.cols(); ++i)
-    Y.col(i) << std::sin(X(0, i)), std::cos(X(1, i)) * X(2, i), 0.1 * X(3, i);
+  for (Eigen::Index i = 0; i < X.cols(); ++i) Y.col(i) << std::sin(X(0, i)), std::cos(X(1, i)) * X(2, i), 0.1 * X(3, i);
   return Y;
 }
 
@@ -49,7 +48,7 @@ GP filled(Eigen::Index m, BudgetPolicy policy) {
   c.drift_check_interval = 0;
   GP gp(c);
   const Eigen::MatrixXd X = random_inputs(20 * m, 1), Y = targets(X);
-  for (Eigen::Index i = 0; i < X.cols() && gp.size() < m; ++i) gp.add(X.col(i), Y.col(i));
+  for (Eigen::Index i = 0; i < X.cols() && gp.size() < m; ++i) benchmark::DoNotOptimize(gp.add(X.col(i), Y.col(i)));
   return gp;
 }
 
@@ -152,7 +151,7 @@ void BM_OnlineFit2000(benchmark::State& state) {
   Eigen::Index m = 0;
   for (auto _ : state) {
     GP gp;
-    for (Eigen::Index i = 0; i < 2000; ++i) gp.add(d.X.col(i), d.Y.col(i));
+    for (Eigen::Index i = 0; i < 2000; ++i) benchmark::DoNotOptimize(gp.add(d.X.col(i), d.Y.col(i)));
     m = gp.size();
     benchmark::DoNotOptimize(m);
   }

@@ -13,9 +13,9 @@ pggpm::rl::LoopConfig config() {
   c.training.warmup_steps = 50;
   c.training.eval_episodes = 0;
   c.training.replay_capacity = 300;
-  c.acceleration.model_buffer_size = 100;
-  c.acceleration.rollout_batch = 4;
-  c.acceleration.imaginary_capacity = 200;
+  c.augmentation.model_buffer_size = 100;
+  c.augmentation.rollout_batch = 4;
+  c.augmentation.imaginary_capacity = 200;
   c.model.transition.budget = 16;
   c.model.reward.budget = 16;
   return c;

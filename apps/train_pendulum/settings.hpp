@@ -67,7 +67,7 @@ inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPCon
   b.bind(p + "jitter", c.jitter, what + " GP: Cholesky jitter");
   b.bind(p + "novelty_threshold", c.novelty_threshold, what + " GP: ALD novelty threshold");
   b.bind(p + "budget", c.budget, what + " GP: maximum basis size");
-  b.bind_enum(p + "mode", c.mode, {{"robust", gp::UpdateMode::kRobust}, {"paper", gp::UpdateMode::kPaper}},
+  b.bind_enum(p + "mode", c.mode, {{"robust", gp::UpdateMode::kCholesky}, {"paper", gp::UpdateMode::kRecursiveInverse}},
               what + " GP: update representation");
   b.bind_enum(p + "non_novel", c.non_novel,
               {{"project", gp::NonNovelPolicy::kProject}, {"discard", gp::NonNovelPolicy::kDiscard}},
@@ -115,8 +115,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("replay_capacity", t.replay_capacity, "real replay capacity");
   b.bind("eval_episodes", t.eval_episodes, "fixed evaluation starts after every episode");
   b.bind("eval_seed_base", t.eval_seed_base, "first evaluation seed (>= 2^31)");
-  // Algorithm 2's model part (rl/gp_acceleration.hpp, rl/imaginary_rollout.hpp).
-  rl::GPAccelerationConfig& g = s.loop.acceleration;
+  // Algorithm 2's model part (rl/model/augmentation.hpp, rl/model/imaginary_rollout.hpp).
+  rl::ModelAugmentationConfig& g = s.loop.augmentation;
   b.bind("model_buffer_size", g.model_buffer_size, "|B|: real transitions per model fit");
   b.bind("fit_at_episode_end", g.fit_at_episode_end, "fit at the end of the episode in which B filled");
   b.bind_enum("fit_mode", g.fit_mode,

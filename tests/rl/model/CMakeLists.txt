@@ -1,0 +1,5 @@
+# Tests of include/pggpm/rl/model/ (Algorithm 2's model part).
+pggpm_add_test(test_rl_model_imaginary_rollout test_imaginary_rollout.cpp)
+pggpm_add_test(test_rl_model_augmentation test_augmentation.cpp)
+pggpm_add_test(test_rl_model_gp_rollout_model test_gp_rollout_model.cpp)
+pggpm_add_test(test_rl_model_no_malloc test_no_malloc.cpp)
