@@ -18,7 +18,7 @@
 #include "pggpm/gp/sparse_online_gp.hpp"
 #include "pggpm/gp/sparse_online_gp_io.hpp"
 #include "pggpm/io/binary.hpp"
-#include "pggpm/nn/frozen_policy.hpp"
+#include "pggpm/nn/freeze.hpp"
 #include "pggpm/rl/ddpg.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 #include "pggpm/rl/training_loop.hpp"
@@ -89,8 +89,8 @@ const std::vector<Source>& sources() {
                    "DDPG agent: "});
       s.push_back({"mlp", agent.actor().save(),
                    [shape = agent.actor().shape()](std::string_view r) { nn::MLP<float>(shape, 1).load(r); }, ""});
-      const nn::FrozenPolicy policy(agent.actor(), low, high);
-      s.push_back({"frozen_policy", policy.save(), [](std::string_view r) { (void)nn::FrozenPolicy::load(r); },
+      const nn::FrozenPolicy policy = nn::freeze(agent.actor(), low, high);
+      s.push_back({"frozen_policy", nn::save_policy(policy), [](std::string_view r) { (void)nn::load_policy(r); },
                    "FrozenPolicy: cannot load record: "});
     }
     {
