@@ -23,9 +23,9 @@ template class gp::SparseOnlineGP<3, 1, 3, float>;
 template class gp::SparseOnlineGP<3, 1, 1, double>;
 template class gp::SparseOnlineGP<Dyn, Dyn, Dyn, double>;
 template class gp::SparseOnlineGP<Dyn, Dyn, Dyn, float>;
-template class gp::DynamicsModel<3, 1, double>;
-template class gp::DynamicsModel<3, 1, float>;
-template class gp::DynamicsModel<Dyn, Dyn, double>;
+template class gp::TransitionRewardGP<3, 1, double>;
+template class gp::TransitionRewardGP<3, 1, float>;
+template class gp::TransitionRewardGP<Dyn, Dyn, double>;
 
 template class nn::DenseLayer<float>;
 template class nn::DenseLayer<double>;
