@@ -17,6 +17,7 @@
 #include "pggpm/core/fp.hpp"
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/io/binary.hpp"
+#include "pggpm/io/rng_record.hpp"
 
 namespace {
 
@@ -367,8 +368,8 @@ TEST(LunarLander, LoadRejectsAMismatchedOrCorruptRecordAndKeepsItsState) {
   pggpm::io::BinaryWriter bad("LLTS", 1);
   bad.pod(-10.0);
   bad.boolean(true);
-  pggpm::Pcg64(8).save(bad);
-  pggpm::Pcg64(9).save(bad);
+  pggpm::io::write_pcg64(bad, pggpm::Pcg64(8));
+  pggpm::io::write_pcg64(bad, pggpm::Pcg64(9));
   bad.pod(std::int64_t{1});
   bad.pod(std::uint64_t{1});
   bad.pod(0.0);
