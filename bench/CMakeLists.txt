@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 find_package(benchmark REQUIRED)
 
 # pggpm_add_benchmark(<name> <sources...>): a Google Benchmark program. Every benchmark

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The DDPG update (targets, critic step, actor step, soft updates) and single-observation
 // actor inference (DDPG::act and nn::FrozenPolicy::act), with two rooflines in the same
 // binary: a large square GEMM (compute) and one pass over the frozen policy's weights
@@ -51,8 +52,8 @@ void BM_DDPGUpdate(benchmark::State& state) {
   ReplayBuffer<Scalar> replay(3, 1, 10000);
   for (int k = 0; k < 10000; ++k) {
     const double t = rng.uniform(-3.14, 3.14), td = rng.uniform(-8, 8);
-    replay.add(Eigen::Vector3d(std::cos(t), std::sin(t), td), Eigen::Matrix<double, 1, 1>(rng.uniform(-2, 2)),
-               -t * t, Eigen::Vector3d(std::cos(t + 0.05 * td), std::sin(t + 0.05 * td), td), false);
+    replay.add(Eigen::Vector3d(std::cos(t), std::sin(t), td), Eigen::Matrix<double, 1, 1>(rng.uniform(-2, 2)), -t * t,
+               Eigen::Vector3d(std::cos(t + 0.05 * td), std::sin(t + 0.05 * td), td), false);
   }
   ReplayBatch<Scalar> batch(3, 1, n);
   replay.sample(rng, batch);
@@ -175,8 +176,8 @@ void BM_WeightStream(benchmark::State& state) {
     benchmark::DoNotOptimize(total);
   }
   state.counters["KB"] = static_cast<double>(n) * 4 / 1000;
-  state.counters["GBps"] = benchmark::Counter(static_cast<double>(n) * 4 * 1e-9,
-                                              benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GBps"] =
+      benchmark::Counter(static_cast<double>(n) * 4 * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The roofline: a large square GEMM through Eigen (single-threaded here).

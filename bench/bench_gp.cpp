@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SparseOnlineGP benchmarks, each beside a reference measured in the same binary so the
 // figures can be quoted as ratios:
 //   update at basis size m (budget full: projected update; kReplace: grow + remove)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Pendulum step time (ns per step), with references measured in the same binary so the
 // figure can be quoted as a ratio on a noisy machine:
 //   BM_Reference_SinCos    one std::sin + std::cos pair on a changing argument (the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Soak run (not a test, not a speed figure): one million SparseOnlineGP updates at
 // budget 1000 with replacement (BudgetPolicy::kReplace), inputs drawn uniformly from a
 // box wide enough that most stay novel, so the basis is full and replaced almost every
@@ -109,9 +110,10 @@ void BM_SoakGPReplace1000(benchmark::State& state) {
       const long rss = resident_kb();
       if (rss0 < 0) rss0 = rss;
       rss_growth = std::max(rss_growth, rss - rss0);
-      std::fprintf(stderr, "soak: %lld updates, basis %lld, finite %d, inverse drift %.3g, mean drift %.3g, rss %ld kB\n",
-                   static_cast<long long>(done), static_cast<long long>(gp.size()), c.finite ? 1 : 0,
-                   c.inverse_drift, c.mean_drift, rss);
+      std::fprintf(stderr,
+                   "soak: %lld updates, basis %lld, finite %d, inverse drift %.3g, mean drift %.3g, rss %ld kB\n",
+                   static_cast<long long>(done), static_cast<long long>(gp.size()), c.finite ? 1 : 0, c.inverse_drift,
+                   c.mean_drift, rss);
       state.ResumeTiming();
     }
   }

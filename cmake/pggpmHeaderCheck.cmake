@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # pggpm_add_header_check(<target> <include-dir> <link-targets...>)
 #
 # An object library that compiles every public header under <include-dir>/pggpm on its own:

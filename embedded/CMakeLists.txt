@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The deployment path (docs/deployment.md): host tools and the checks that run the
 # exported policy where it is meant to run.
 #   pggpm_export_c            a policy record -> one self-contained C99 header

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pggpm_compare_actions <policy.pggpm> <observations.f32> <actions.txt> <tolerance>:
 // checks actions computed elsewhere (the C99 header, the Cortex-M4 image) against this
 // build's nn::FrozenPolicy on the same observations.

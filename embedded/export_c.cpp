@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pggpm_export_c <policy.pggpm> <name> <out.h>: writes a FrozenPolicy record as one
 // self-contained C99 header (nn/export_c.hpp), atomically.
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pggpm_record_observations <policy.pggpm> <episodes> <out.f32>: runs the policy on
 // Pendulum-v1 (envs/pendulum.hpp) from reset(seed) for seeds 0 .. episodes−1, 200 steps
 // each, and writes every observation it acted on as little-endian float32 (the fixture

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # cmake -DRUN=<command;args> -DCOMPARE=<pggpm_compare_actions> -DPOLICY=<record>
 #       -DOBSERVATIONS=<f32> -DTOLERANCE=<rel> -DOUT=<file> [-DSIZE=<size tool> -DELF=<image>]
 #       -P run_and_compare.cmake

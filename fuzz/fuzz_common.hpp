@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Shared by the libFuzzer targets in this folder (built and run by tools/fuzz.sh).
 // Each target defines

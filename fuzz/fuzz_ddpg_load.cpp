@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // DDPG::load (and the MLP and Adam records nested in it) on arbitrary bytes.
 #include "fuzz_common.hpp"
 #include "pggpm/core/rng.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // FrozenPolicy::from_record (the embedded loader: no exceptions, no allocation) on
 // arbitrary bytes, into caller-owned storage.
 #include <vector>
@@ -22,10 +23,12 @@ void consume(std::string_view data) {
   const std::size_t need = pggpm::nn::FrozenPolicy::required_storage(data, &status);
   if (need == 0 || need > (std::size_t{1} << 22)) return;
   std::vector<float, Eigen::aligned_allocator<float>> storage(need + 16);
-  float* aligned = reinterpret_cast<float*>((reinterpret_cast<std::uintptr_t>(storage.data()) + 63) & ~std::uintptr_t{63});
+  float* aligned =
+      reinterpret_cast<float*>((reinterpret_cast<std::uintptr_t>(storage.data()) + 63) & ~std::uintptr_t{63});
   auto p = pggpm::nn::FrozenPolicy::from_record(data, aligned, need, &status);
   if (p) {
-    std::vector<float> obs(static_cast<std::size_t>(p->observation_dim()), 0.5f), act(static_cast<std::size_t>(p->action_dim()));
+    std::vector<float> obs(static_cast<std::size_t>(p->observation_dim()), 0.5f),
+        act(static_cast<std::size_t>(p->action_dim()));
     p->act(obs.data(), act.data());
   }
 }

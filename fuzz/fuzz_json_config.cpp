@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: MIT
 // train_pendulum's JSON config (every field of the real binder) on arbitrary text.
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
 #include "settings.hpp"
 
-using pggpm::apps::train_pendulum::Settings;
 using pggpm::apps::train_pendulum::bind_all;
+using pggpm::apps::train_pendulum::Settings;
 
 std::string seed() {
   Settings s;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // ReplayBuffer::load on arbitrary bytes.
 #include "fuzz_common.hpp"
 #include "pggpm/core/rng.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // TrainingLoop::load (the whole run: agent, replay, noise, RNGs, and the GP model part)
 // on arbitrary bytes.
 #include "fuzz_common.hpp"

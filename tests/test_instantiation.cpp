@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Every class template of the library, explicitly instantiated (all its members compiled)
 // over float and double and over fixed and dynamic sizes; then the float and dynamic
 // versions are checked against the double, fixed-size ones on the same small problem.

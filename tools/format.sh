@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Formats every tracked C++ file with clang-format-14 and the repository's .clang-format.
 #   tools/format.sh           rewrite the files in place
 #   tools/format.sh --check   change nothing; list the files that would change, exit 1 if any

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The libFuzzer targets in fuzz/ (every record loader and the JSON config) under
 # AddressSanitizer + UndefinedBehaviorSanitizer, with clang 14:
 #   tools/fuzz.sh [SECONDS_PER_TARGET]     default 15: six targets, about 1.5 min (CI)

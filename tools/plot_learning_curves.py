@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Learning curves from train_pendulum's tidy CSV (one row per algorithm, seed, episode).
 
 Draws the evaluation return against the episode: per algorithm the median over seeds

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Plot fit_pendulum_model's CSV: held-out MSE against samples seen (the paper's Figs. 1
 and 2), averaged over runs, one line per setting; plus basis size and update time.
 

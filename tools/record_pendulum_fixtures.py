@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
 """Records the golden fixtures that pggpm's C++ Pendulum and Pcg64 are tested against.
 
 Reference: gymnasium 1.4.0 ``Pendulum-v1`` (made with ``gymnasium.make``, so with the

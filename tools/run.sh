@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Set up a fresh Debian machine (Debian packages + the plotting virtualenv), build the
 # release preset and run the main job: the paper's comparison, PGGPM against DDPG on
 # Pendulum-v1 over several seeds. Leaves episodes.csv, config.json, summary.json and the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs what pggpm needs on a Debian 12 machine (only what is missing).
 #   tools/setup.sh            C++ toolchain and libraries (build + tests)
 #   tools/setup.sh --python   also a virtualenv in .venv with tools/requirements.txt (plots)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Adds or checks the SPDX licence line at the top of every tracked source file:
 #   // SPDX-License-Identifier: MIT   C++ (.hpp .cpp .h .cc)
 #   #  SPDX-License-Identifier: MIT   CMake, shell, Python (after a #! line if there is one)

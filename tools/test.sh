@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Set up a fresh Debian machine, build everything (release preset) and run the whole
 # test suite. This is the README's test command and what CI runs.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Cross-builds the core test suites for ARM64 (Debian's aarch64-linux-gnu-g++, googletest
 # built from Debian's sources with the same compiler) and runs them under qemu-aarch64.
 #   tools/test_arm64.sh            build dir build/arm64 (PGGPM_ARM64_BUILD to change it)

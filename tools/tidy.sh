@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Runs clang-tidy-14 with the repository's .clang-tidy over our translation units (tests,
 # apps, benchmarks and the one-file-per-header check, so every public header is covered).
 #   tools/tidy.sh                 all of them

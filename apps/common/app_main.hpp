@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The one main() wrapper of every app: runs the app's body and turns whatever escapes it
 // into one line "<app>: <message>" on stderr and an exit code, so no app ends in

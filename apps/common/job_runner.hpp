@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Runs independent jobs (one per (config, seed) run) on up to N std::threads. Job i's
 // result goes to slot i, whatever thread ran it and in whatever order jobs finished, so

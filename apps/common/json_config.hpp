@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One flat table of named settings shared by a JSON config file, the command line and the
 // resolved-config output:
@@ -233,8 +234,8 @@ class ConfigBinder {
     } else if constexpr (std::is_integral_v<T>) {
       if (j.is_number_float()) {
         const double d = j.get<double>();
-        if (!(std::floor(d) == d)) throw std::invalid_argument("config key '" + name + "': expected an integer, got " +
-                                                               j.dump());
+        if (!(std::floor(d) == d))
+          throw std::invalid_argument("config key '" + name + "': expected an integer, got " + j.dump());
       }
       if (!j.is_number()) throw std::invalid_argument("config key '" + name + "': expected an integer, got " + kind(j));
       if (j.is_number_unsigned()) {
@@ -297,6 +298,5 @@ inline std::optional<std::string> find_config_path(int argc, const char* const* 
   }
   return path;
 }
-
 
 }  // namespace pggpm::apps

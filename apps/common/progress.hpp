@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Progress of several concurrent runs. On a terminal (isatty) one status line is redrawn
 // in place with '\r' showing every active run (with one job: one live line per run); a
@@ -19,12 +20,12 @@ namespace pggpm::apps {
 
 /// What a run reports after each episode.
 struct ProgressState {
-  std::string run;                 ///< e.g. "pggpm/seed 3"
-  std::uint64_t episode = 0;       ///< episodes done
-  std::uint64_t episodes = 0;      ///< episodes planned
+  std::string run;             ///< e.g. "pggpm/seed 3"
+  std::uint64_t episode = 0;   ///< episodes done
+  std::uint64_t episodes = 0;  ///< episodes planned
   double train_return = NAN;
   double eval_mean = NAN;
-  long long basis = -1;            ///< transition GP basis size; < 0: no model
+  long long basis = -1;  ///< transition GP basis size; < 0: no model
   double elapsed_seconds = 0;
 };
 
@@ -43,14 +44,13 @@ inline std::string seconds_text(double s) {
 /// "pggpm/seed 3  ep 4/30  return -812.3  eval -401.2  basis 57  2m05s  ~13m left"
 inline std::string format_progress(const ProgressState& p) {
   char b[256];
-  const double left = p.episode > 0 && p.episodes >= p.episode
-                          ? p.elapsed_seconds / static_cast<double>(p.episode) *
-                                static_cast<double>(p.episodes - p.episode)
-                          : NAN;
+  const double left = p.episode > 0 && p.episodes >= p.episode ? p.elapsed_seconds / static_cast<double>(p.episode) *
+                                                                     static_cast<double>(p.episodes - p.episode)
+                                                               : NAN;
   std::string basis = p.basis >= 0 ? "  basis " + std::to_string(p.basis) : "";
   std::snprintf(b, sizeof(b), "%s  ep %llu/%llu  return %.1f  eval %.1f%s  %s  ~%s left", p.run.c_str(),
-                static_cast<unsigned long long>(p.episode), static_cast<unsigned long long>(p.episodes),
-                p.train_return, p.eval_mean, basis.c_str(), detail::seconds_text(p.elapsed_seconds).c_str(),
+                static_cast<unsigned long long>(p.episode), static_cast<unsigned long long>(p.episodes), p.train_return,
+                p.eval_mean, basis.c_str(), detail::seconds_text(p.elapsed_seconds).c_str(),
                 detail::seconds_text(left).c_str());
   return b;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // An output directory that belongs to one process at a time, and the pieces the apps
 // write into it without ever leaving a half-written result:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Seed lists for the comparison tools: "7", "0-9" (inclusive range), "1,3,5", "0-4,10,20-22".
 // Whitespace around items is allowed; duplicates, empty items, reversed ranges and
@@ -31,8 +32,7 @@ inline std::uint64_t parse_seed(std::string_view item, std::string_view whole) {
   std::uint64_t v = 0;
   for (char c : t) {
     if (c < '0' || c > '9')
-      throw std::invalid_argument("seeds '" + excerpt(whole) + "': '" + excerpt(t) +
-                                  "' is not a non-negative integer");
+      throw std::invalid_argument("seeds '" + excerpt(whole) + "': '" + excerpt(t) + "' is not a non-negative integer");
     const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
     if (v > (UINT64_MAX - d) / 10)
       throw std::invalid_argument("seeds '" + excerpt(whole) + "': '" + excerpt(t) + "' is too large");
@@ -69,7 +69,7 @@ inline std::vector<std::uint64_t> parse_seeds(std::string_view text, std::size_t
     for (std::uint64_t s = lo;; ++s) {
       if (!seen.insert(s).second)
         throw std::invalid_argument("seeds '" + detail::excerpt(text) + "': seed " + std::to_string(s) +
-                                      " appears twice");
+                                    " appears twice");
       out.push_back(s);
       if (s == hi) break;
     }

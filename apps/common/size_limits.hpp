@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Size checks before anything is allocated. Each configured size gets an upper bound
 // and an estimate of the memory it makes a run allocate; check() refuses a size above
@@ -63,11 +64,11 @@ class MemoryBudget {
       const Item* largest = nullptr;
       for (const Item& i : items_)
         if (!largest || i.bytes > largest->bytes) largest = &i;
-      throw std::invalid_argument("the configuration would need about " + format_bytes(total) + " (" +
-                                  format_bytes(per_run_) + " per run, " + std::to_string(static_cast<long long>(concurrent)) +
-                                  " runs at a time), more than this machine's " + format_bytes(limit) +
-                                  "; the largest part is " + largest->field + " (" + format_bytes(largest->bytes) +
-                                  " for " + largest->what + ")");
+      throw std::invalid_argument(
+          "the configuration would need about " + format_bytes(total) + " (" + format_bytes(per_run_) + " per run, " +
+          std::to_string(static_cast<long long>(concurrent)) + " runs at a time), more than this machine's " +
+          format_bytes(limit) + "; the largest part is " + largest->field + " (" + format_bytes(largest->bytes) +
+          " for " + largest->what + ")");
     }
   }
 

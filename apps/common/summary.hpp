@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The comparison summary, per algorithm, from the tidy rows (tidy_csv.hpp):
 //   - per seed: the first episode whose evaluation mean reaches the threshold (≥), the
@@ -169,8 +170,8 @@ inline std::string summary_table(const Summary& s) {
                 "final eval mean ± std");
   out += line;
   for (const AlgorithmSummary& a : s.algorithms) {
-    const std::string eps = detail::fmt(a.median_episodes) + " [" + detail::fmt(a.q25_episodes) + ", " +
-                            detail::fmt(a.q75_episodes) + "]";
+    const std::string eps =
+        detail::fmt(a.median_episodes) + " [" + detail::fmt(a.q25_episodes) + ", " + detail::fmt(a.q75_episodes) + "]";
     const std::string secs = detail::fmt(a.median_wall_seconds) + " [" + detail::fmt(a.q25_wall_seconds) + ", " +
                              detail::fmt(a.q75_wall_seconds) + "]";
     const std::string fin = detail::fmt(a.final_eval_mean) + " ± " + detail::fmt(a.final_eval_std);

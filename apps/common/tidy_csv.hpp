@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The comparison tools' tidy CSV: one row per (algorithm, seed, episode), a fixed column
 // order, numbers printed with "%.17g" (round-trip exact; NaN as "nan", infinities as
@@ -8,10 +9,10 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdlib>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -25,30 +26,34 @@ namespace pggpm::apps {
 /// One row of the tidy CSV. NaN where a value does not apply (losses before learning,
 /// model errors without a model).
 struct EpisodeRow {
-  std::string algorithm;                 ///< "pggpm" or "ddpg" (no commas or quotes)
+  std::string algorithm;  ///< "pggpm" or "ddpg" (no commas or quotes)
   std::uint64_t seed = 0;
-  std::uint64_t episode = 0;             ///< 1-based
-  std::uint64_t env_steps = 0;           ///< cumulative real steps
-  std::uint64_t imaginary_samples = 0;   ///< cumulative imagined transitions
-  std::int64_t transition_basis = 0;     ///< transition GP basis size
-  std::int64_t reward_basis = 0;         ///< reward GP basis size
+  std::uint64_t episode = 0;            ///< 1-based
+  std::uint64_t env_steps = 0;          ///< cumulative real steps
+  std::uint64_t imaginary_samples = 0;  ///< cumulative imagined transitions
+  std::int64_t transition_basis = 0;    ///< transition GP basis size
+  std::int64_t reward_basis = 0;        ///< reward GP basis size
   double train_return = std::numeric_limits<double>::quiet_NaN();
   double eval_mean = std::numeric_limits<double>::quiet_NaN();
   double eval_std = std::numeric_limits<double>::quiet_NaN();
   double critic_loss = std::numeric_limits<double>::quiet_NaN();
   double actor_loss = std::numeric_limits<double>::quiet_NaN();
-  std::uint64_t updates = 0;             ///< cumulative agent updates
+  std::uint64_t updates = 0;                                                ///< cumulative agent updates
   double model_observation_mse = std::numeric_limits<double>::quiet_NaN();  ///< held-out one-step error
   double model_reward_mse = std::numeric_limits<double>::quiet_NaN();
-  double wall_seconds = 0;               ///< since the start of the run
+  double wall_seconds = 0;  ///< since the start of the run
 };
 
 /// The header, in the fixed column order.
 inline const std::vector<std::string>& tidy_csv_columns() {
-  static const std::vector<std::string> columns = {
-      "algorithm",   "seed",        "episode",    "env_steps", "imaginary_samples",     "transition_basis",
-      "reward_basis", "train_return", "eval_mean", "eval_std",  "critic_loss",           "actor_loss",
-      "updates",     "model_observation_mse", "model_reward_mse", "wall_seconds"};
+  static const std::vector<std::string> columns = {"algorithm",         "seed",
+                                                   "episode",           "env_steps",
+                                                   "imaginary_samples", "transition_basis",
+                                                   "reward_basis",      "train_return",
+                                                   "eval_mean",         "eval_std",
+                                                   "critic_loss",       "actor_loss",
+                                                   "updates",           "model_observation_mse",
+                                                   "model_reward_mse",  "wall_seconds"};
   return columns;
 }
 
@@ -63,7 +68,8 @@ inline std::string format_number(double v) {
 
 inline std::string format_row(const EpisodeRow& r) {
   if (r.algorithm.empty() || r.algorithm.find_first_of(",\"\n\r") != std::string::npos)
-    throw std::invalid_argument("tidy CSV: algorithm name '" + r.algorithm + "' is empty or contains , \" or a newline");
+    throw std::invalid_argument("tidy CSV: algorithm name '" + r.algorithm +
+                                "' is empty or contains , \" or a newline");
   std::string s = r.algorithm;
   auto u = [&s](std::uint64_t v) { s += ',' + std::to_string(v); };
   auto i = [&s](std::int64_t v) { s += ',' + std::to_string(v); };

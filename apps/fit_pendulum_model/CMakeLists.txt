@@ -1,1 +1,2 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_app(fit_pendulum_model main.cpp)

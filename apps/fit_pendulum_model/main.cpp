@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fit_pendulum_model: the paper's model-fitting experiment (Sec. V-A, Figs. 1 and 2).
 //
 // For each run: collect transitions from the C++ Pendulum under seeded uniform random
@@ -88,7 +89,9 @@ Eigen::MatrixXd exact_gp(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, con
   auto gram = [&](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
     Eigen::MatrixXd K(A.cols(), B.cols());
     for (Eigen::Index j = 0; j < B.cols(); ++j)
-      K.col(j) = (alpha * (-(A.colwise() - B.col(j)).colwise().squaredNorm() / (2 * l * l)).array().exp()).matrix().transpose();
+      K.col(j) = (alpha * (-(A.colwise() - B.col(j)).colwise().squaredNorm() / (2 * l * l)).array().exp())
+                     .matrix()
+                     .transpose();
     return K;
   };
   Eigen::MatrixXd K = gram(X, X);
@@ -174,8 +177,9 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
     auto t1 = Clock::now();
     if (best) {
       const Eigen::Vector3d x = Xa.col(i).cwiseQuotient(rscale);
-      expect_usable(rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - r_mean) / r_sd)).refactorization_failed(),
-                    "reward");
+      expect_usable(
+          rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - r_mean) / r_sd)).refactorization_failed(),
+          "reward");
     } else {
       expect_usable(rgp_raw.add(Xr.col(i), Eigen::Matrix<double, 1, 1>(train.r[i])).refactorization_failed(), "reward");
     }
@@ -203,8 +207,8 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
       br = rgp_raw.size();
     }
     const Eigen::Index since = (i + 1) % every == 0 ? every : (i + 1) % every;
-    record(Row{name, run, i + 1, mse3(pred, test.next), (rpred - test.r).array().square().mean(), bt, br,
-               t_acc / since, r_acc / since});
+    record(Row{name, run, i + 1, mse3(pred, test.next), (rpred - test.r).array().square().mean(), bt, br, t_acc / since,
+               r_acc / since});
     t_acc = r_acc = 0;
   }
 }
@@ -231,8 +235,7 @@ int fit(int argc, char** argv) {
   app.add_option("--settings", settings, "settings to run: paper default best")
       ->check(CLI::IsMember({"paper", "default", "best"}));
   app.add_option("--exact", exact, "also fit an exact GP on all training points (true/false)");
-  app.add_option("--best-length-scales", best_ls, "best: ARD length-scales on [cos/1, sin/1, θ̇/8, u/2]")
-      ->expected(4);
+  app.add_option("--best-length-scales", best_ls, "best: ARD length-scales on [cos/1, sin/1, θ̇/8, u/2]")->expected(4);
   app.add_option("--best-noise", best_noise, "best: σn² in standardised target units");
   app.add_option("--best-novelty", best_nu, "best: ALD threshold ν");
   app.add_option("--best-reward-length-scales", best_reward_ls, "best: reward ARD on [θ/π, θ̇/8, u/2]")->expected(3);
@@ -318,7 +321,8 @@ int fit(int argc, char** argv) {
     j["mse_reward"] = mr;
     j["basis_transition"] = bt;
     j["basis_reward"] = br;
-    j["mean_update_us_transition"] = ut / double(std::count_if(rows.begin(), rows.end(), [&](const Row& r) { return r.setting == name; }));
+    j["mean_update_us_transition"] =
+        ut / double(std::count_if(rows.begin(), rows.end(), [&](const Row& r) { return r.setting == name; }));
     if (exact) {
       j["ratio_to_exact"] = {mse[0] / exact_mse[0], mse[1] / exact_mse[1], mse[2] / exact_mse[2]};
       j["reward_ratio_to_exact"] = mr / exact_reward;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_app(train_pendulum main.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(train_pendulum PRIVATE Threads::Threads)

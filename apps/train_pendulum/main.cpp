@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // train_pendulum: the paper's Fig. 3 comparison — PGGPM (Algorithm 2) against plain DDPG
 // (the same rl::TrainingLoop with the model off) on Pendulum-v1, over several seeds.
 //
@@ -40,8 +41,8 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -56,9 +57,9 @@
 #include "job_runner.hpp"
 #include "json_config.hpp"
 #include "progress.hpp"
-#include "settings.hpp"
 #include "run_directory.hpp"
 #include "seeds.hpp"
+#include "settings.hpp"
 #include "size_limits.hpp"
 #include "summary.hpp"
 #include "tidy_csv.hpp"
@@ -79,9 +80,9 @@
 namespace {
 
 using pggpm::apps::ConfigBinder;
-using pggpm::apps::train_pendulum::Settings;
-using pggpm::apps::train_pendulum::bind_all;
 using pggpm::apps::EpisodeRow;
+using pggpm::apps::train_pendulum::bind_all;
+using pggpm::apps::train_pendulum::Settings;
 using pggpm::envs::Pendulum;
 namespace rl = pggpm::rl;
 namespace gp = pggpm::gp;
@@ -91,7 +92,9 @@ struct RunSpec {
   std::uint64_t seed;
 };
 
-std::string run_name(const RunSpec& r) { return std::string(rl::algorithm_name(r.algorithm)) + "/seed " + std::to_string(r.seed); }
+std::string run_name(const RunSpec& r) {
+  return std::string(rl::algorithm_name(r.algorithm)) + "/seed " + std::to_string(r.seed);
+}
 /// "<algo>-seed<N>": the run's file stem in policies/, runs/ and checkpoints/.
 std::string run_stem(const RunSpec& r) {
   return std::string(rl::algorithm_name(r.algorithm)) + "-seed" + std::to_string(r.seed);
@@ -246,8 +249,8 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   while (loop.episodes() < episodes) {
     if (g_interrupted.load()) {
       write_checkpoint(c, spec, loop, elapsed());
-      c.progress.finish(p.run, p.run + "  interrupted after episode " + std::to_string(loop.episodes()) +
-                                   " (checkpointed)");
+      c.progress.finish(p.run,
+                        p.run + "  interrupted after episode " + std::to_string(loop.episodes()) + " (checkpointed)");
       result.status = RunStatus::kInterrupted;
       return result;
     }
@@ -343,8 +346,8 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   const auto check_widths = [&](const char* field, const std::vector<int>& hidden, std::size_t max_layers,
                                 double inputs, double outputs) {
     if (hidden.size() > max_layers)
-      throw std::invalid_argument(std::string(field) + " has " + std::to_string(hidden.size()) +
-                                  " layers, at most " + std::to_string(max_layers));
+      throw std::invalid_argument(std::string(field) + " has " + std::to_string(hidden.size()) + " layers, at most " +
+                                  std::to_string(max_layers));
     double parameters = 0, widths = 0, previous = inputs;
     for (int h : hidden) {
       m.check(field, h, pggpm::nn::FrozenPolicy::kMaxWidth, previous * h * f * 5, "one layer's weights");
@@ -389,8 +392,8 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
 std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now) {
   for (auto it = now.begin(); it != now.end(); ++it)
     if (!stored.contains(it.key()) || stored[it.key()] != it.value())
-      return "'" + it.key() + "' is " + (stored.contains(it.key()) ? stored[it.key()].dump() : "missing") +
-             " there, " + it.value().dump() + " now";
+      return "'" + it.key() + "' is " + (stored.contains(it.key()) ? stored[it.key()].dump() : "missing") + " there, " +
+             it.value().dump() + " now";
   for (auto it = stored.begin(); it != stored.end(); ++it)
     if (!now.contains(it.key())) return "'" + it.key() + "' is not a setting of this build";
   return "the files differ";
@@ -413,8 +416,7 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
         } catch (const nlohmann::json::exception&) {
           throw std::invalid_argument("--resume: '" + dir.file("config.json") + "' is not valid JSON");
         }
-        throw std::invalid_argument("--resume: the run in '" + dir.path() +
-                                    "' has a different configuration: " +
+        throw std::invalid_argument("--resume: the run in '" + dir.path() + "' has a different configuration: " +
                                     first_difference(old, nlohmann::json::parse(config_text)));
       }
       const auto foreign = layout.foreign_entries(dir);
@@ -443,8 +445,9 @@ int train(int argc, char** argv) {
   int checkpoint_every = 0;
   std::string config_path;
 
-  CLI::App app{"PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1: learning curves over seeds.\n"
-               "With no flags: the paper's comparison, both algorithms, seeds 0-9, 30 episodes."};
+  CLI::App app{
+      "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1: learning curves over seeds.\n"
+      "With no flags: the paper's comparison, both algorithms, seeds 0-9, 30 episodes."};
   app.set_version_flag("--version", std::string("train_pendulum (pggpm) ") + pggpm::version_string());
   app.add_option("--config", config_path, "JSON config file (keys = flag names); flags override it");
   app.add_option("--out", out, "output directory (episodes.csv, config.json, summary.json, plots)")
@@ -468,7 +471,8 @@ int train(int argc, char** argv) {
     if (s.algo != "pggpm" && s.algo != "ddpg" && s.algo != "both")
       throw std::invalid_argument("algo must be pggpm, ddpg or both (got '" + pggpm::apps::detail::excerpt(s.algo) +
                                   "')");
-    if (s.episodes < 1) throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
+    if (s.episodes < 1)
+      throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
     if (out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
     if (resume && overwrite) throw std::invalid_argument("--resume and --overwrite exclude each other");
     s.resolve();
@@ -527,12 +531,9 @@ int train(int argc, char** argv) {
   std::vector<std::string> failed;
   bool interrupted = false;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (results[i].status == RunStatus::kDone)
-      rows.insert(rows.end(), results[i].rows.begin(), results[i].rows.end());
-    else if (results[i].status == RunStatus::kFailed)
-      failed.push_back(run_name(runs[i]) + ": " + results[i].error);
-    else
-      interrupted = true;
+    if (results[i].status == RunStatus::kDone) rows.insert(rows.end(), results[i].rows.begin(), results[i].rows.end());
+    else if (results[i].status == RunStatus::kFailed) failed.push_back(run_name(runs[i]) + ": " + results[i].error);
+    else interrupted = true;
   }
   for (const std::string& f : failed) std::fprintf(stderr, "train_pendulum: run %s\n", f.c_str());
   if (interrupted) {
@@ -557,8 +558,13 @@ int train(int argc, char** argv) {
 
   const std::string source = PGGPM_SOURCE_DIR;
   const std::string script = source + "/tools/plot_learning_curves.py", python = source + "/.venv/bin/python";
-  const std::vector<std::string> plot_args = {python, script, out + "/episodes.csv", "--out", out + "/learning_curves",
-                                              "--threshold", pggpm::apps::format_number(s.threshold)};
+  const std::vector<std::string> plot_args = {python,
+                                              script,
+                                              out + "/episodes.csv",
+                                              "--out",
+                                              out + "/learning_curves",
+                                              "--threshold",
+                                              pggpm::apps::format_number(s.threshold)};
   if (plot) {
     if (!source.empty() && ::access(python.c_str(), X_OK) == 0 && ::access(script.c_str(), R_OK) == 0) {
       const int rc = run_program(plot_args);
@@ -567,8 +573,9 @@ int train(int argc, char** argv) {
     } else {
       std::string cmd;
       for (std::size_t i = 1; i < plot_args.size(); ++i) cmd += (i > 1 ? " " : "") + shell_quote(plot_args[i]);
-      std::printf("to draw the learning curves (needs numpy and matplotlib, see tools/requirements.txt):\n  python3 %s\n",
-                  cmd.c_str());
+      std::printf(
+          "to draw the learning curves (needs numpy and matplotlib, see tools/requirements.txt):\n  python3 %s\n",
+          cmd.c_str());
     }
   }
   if (!failed.empty()) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // train_pendulum's configuration: every field of rl::LoopConfig it exposes, bound under
 // its own name as a flag, a JSON config key and a config.json entry (json_config.hpp).
@@ -25,7 +26,7 @@ struct Settings {
   std::string seeds = "0-9";
   int episodes = 30;
   double threshold = -200;  ///< "good control" (paper Fig. 3)
-  rl::LoopConfig loop;  ///< set in the constructor
+  rl::LoopConfig loop;      ///< set in the constructor
   // Eigen vectors of the configuration, bound as lists and copied in by resolve().
   std::vector<double> transition_length_scales, reward_length_scales;
   std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
@@ -59,8 +60,8 @@ struct Settings {
   }
 };
 
-inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPConfig& c, std::vector<double>& length_scales,
-             const std::string& what) {
+inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPConfig& c,
+                    std::vector<double>& length_scales, const std::string& what) {
   b.bind(p + "signal_variance", c.kernel.signal_variance, what + " GP: kernel signal variance alpha");
   b.bind(p + "length_scales", length_scales, what + " GP: kernel length-scales (1 = isotropic, or one per input)");
   b.bind(p + "noise_variance", c.noise_variance, what + " GP: observation noise variance");
@@ -106,7 +107,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("updates_per_step", t.updates_per_step, "agent updates per real step (DDPG; PGGPM before a model exists)");
   b.bind("model_updates_per_step", t.model_updates_per_step, "agent updates per real step once a model exists (PGGPM)");
   b.bind_enum("noise", t.noise,
-              {{"gaussian", rl::NoiseType::kGaussian}, {"ou", rl::NoiseType::kOrnsteinUhlenbeck},
+              {{"gaussian", rl::NoiseType::kGaussian},
+               {"ou", rl::NoiseType::kOrnsteinUhlenbeck},
                {"none", rl::NoiseType::kNone}},
               "exploration noise");
   b.bind("noise_sigma", t.noise_sigma, "exploration noise sigma, fraction of the action half-range");
@@ -140,8 +142,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind_enum("model_target", m.target,
               {{"next_state", gp::TransitionTarget::kNextState}, {"delta", gp::TransitionTarget::kDelta}},
               "transition GP target");
-  const std::vector<std::pair<std::string, gp::ScalingSource>> scalings = {
-      {"none", gp::ScalingSource::kNone}, {"bounds", gp::ScalingSource::kBounds}};
+  const std::vector<std::pair<std::string, gp::ScalingSource>> scalings = {{"none", gp::ScalingSource::kNone},
+                                                                           {"bounds", gp::ScalingSource::kBounds}};
   b.bind_enum("model_input_scaling", m.input_scaling, scalings, "GP input scaling");
   b.bind("model_input_low", s.model_input_low, "input bounds for bounds scaling (S + A entries)");
   b.bind("model_input_high", s.model_input_high, "input bounds for bounds scaling");

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross build for 64-bit ARM Linux with Debian's g++-aarch64-linux-gnu; executables run
 # under qemu-user (also at build time, for gtest_discover_tests). tools/test_arm64.sh uses it.
 set(CMAKE_SYSTEM_NAME Linux)

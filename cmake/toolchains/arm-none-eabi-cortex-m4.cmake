@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Bare-metal Cortex-M4F (Debian's gcc-arm-none-eabi + libstdc++-arm-none-eabi-newlib):
 # hard-float FPv4-SP, Thumb-2, no exceptions, no RTTI. embedded/cortex_m4 uses it.
 set(CMAKE_SYSTEM_NAME Generic)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Bare-metal images for QEMU's mps2-an386 (Cortex-M4F). Configure with
 # cmake/toolchains/arm-none-eabi-cortex-m4.cmake; embedded/CMakeLists.txt does it from
 # ctest and passes:

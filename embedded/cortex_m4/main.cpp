@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The policy image: a 64-64 Pendulum policy (data/embedded/pendulum_ddpg_64x64.pggpm,
 // exported by pggpm_export_c) runs from flash through nn::FrozenPolicy::from_parameters,
 // with only its workspace in RAM, on 1000 recorded observations. Prints every action's

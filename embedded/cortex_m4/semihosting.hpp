@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Output and exit through ARM semihosting (BKPT 0xAB), which qemu-system-arm serves with
 // -semihosting: the firmware needs no UART driver and no C library I/O.

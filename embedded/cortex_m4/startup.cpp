@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Reset and fault handlers and the vector table for QEMU's mps2-an386 (Cortex-M4F):
 // copy .data, zero .bss, paint the stack (to measure its use), enable the FPU, run the
 // static constructors, call firmware::run, exit through semihosting.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Umbrella header: the whole header-only library. Each header also compiles on its own;
 // include only what you use to keep build times short.

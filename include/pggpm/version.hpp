@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // pggpm's version: the one place it is written. The top-level CMakeLists.txt reads the
 // three numbers below into project(VERSION), and so into the installed package's

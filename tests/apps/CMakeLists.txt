@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Tests of the comparison tool's reusable pieces (apps/common).
 pggpm_add_test(test_apps_common test_seeds.cpp test_json_config.cpp test_tidy_csv.cpp test_summary.cpp
                test_job_runner.cpp test_progress.cpp test_run_directory.cpp)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One case of bad_inputs.txt (cmake -P):
 #   -DEXE=<app> -DOUT=<dir> -DCODE=<exit code> -DEXPECT=<fragment> -DARGS=<a;b;...>
 # The app must exit with CODE, say EXPECT on stderr and leave no results in OUT

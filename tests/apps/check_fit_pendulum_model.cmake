@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Runs fit_pendulum_model with a tiny budget and checks what it leaves in OUT:
 #   cmake -DEXE=<fit_pendulum_model> -DOUT=<dir> -P check_fit_pendulum_model.cmake
 file(REMOVE_RECURSE ${OUT})

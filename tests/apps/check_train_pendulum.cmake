@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # ctest driver for the train_pendulum app (cmake -P). Modes:
 #   -DMODE=run  -DEXE=... -DOUT=...   a tiny-budget comparison; checks that episodes.csv,
 #               config.json and summary.json exist, the CSV header is the tidy header and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The loaders' half of the bad-input regression table: every record loader (GP, replay
 // buffer, network, DDPG agent, whole training run, frozen policy) is given a damaged
 // copy of a real record — each damage a case — and must refuse it with pggpm::Error
@@ -64,16 +65,18 @@ const std::vector<Source>& sources() {
         for (int k = 0; k < 4; ++k) x[k] = rng.uniform(-3.0, 3.0);
         if (g.add(x, x.head<3>() * 0.5).refactorization_failed()) std::abort();
       }
-      s.push_back({"gp", gp::save(g), [gc](std::string_view r) {
+      s.push_back({"gp", gp::save(g),
+                   [gc](std::string_view r) {
                      gp::SparseOnlineGP<3, 1> target(gc);
                      gp::load(target, r);
-                   }, ""});
+                   },
+                   ""});
     }
     {
       rl::ReplayBuffer<float> b(3, 1, 50);
       for (int i = 0; i < 10; ++i)
-        b.add(Eigen::Vector3d::Constant(i), Eigen::Matrix<double, 1, 1>(0.5), -1.0 * i, Eigen::Vector3d::Constant(i + 1),
-              false);
+        b.add(Eigen::Vector3d::Constant(i), Eigen::Matrix<double, 1, 1>(0.5), -1.0 * i,
+              Eigen::Vector3d::Constant(i + 1), false);
       s.push_back({"replay", b.save(), [](std::string_view r) { rl::ReplayBuffer<float>(3, 1, 50).load(r); },
                    "replay buffer: "});
     }
@@ -225,8 +228,7 @@ TEST(BadRecord, ARunWhoseLastPartIsBadLeavesTheLoopAsItWas) {
     loop.load(rechecksummed(r));
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("Ornstein-Uhlenbeck noise: checksum mismatch"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("Ornstein-Uhlenbeck noise: checksum mismatch"), std::string::npos) << e.what();
   }
   EXPECT_EQ(loop.save(), before);
   loop.load(sources()[5].record);  // and the loop still loads a good record

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "job_runner.hpp"
 
 #include <gtest/gtest.h>

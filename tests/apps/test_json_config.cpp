@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "json_config.hpp"
 
 #include <gtest/gtest.h>
@@ -128,11 +129,11 @@ TEST(ConfigBinder, FlagsOverrideTheFileAndResolvedConfigRoundTrips) {
   app.add_option("--config", unused);
   b.binder.add_cli_options(app);
   app.parse(argc, argv);
-  EXPECT_EQ(b.cfg.horizon, 5);        // flag over file
-  EXPECT_EQ(b.cfg.fraction, 0.25);    // file over default
-  EXPECT_FALSE(b.cfg.known);          // flag over default
-  EXPECT_EQ(b.cfg.mode, Mode::kA);    // flag over file
-  EXPECT_EQ(b.cfg.buffer, 200);       // default
+  EXPECT_EQ(b.cfg.horizon, 5);      // flag over file
+  EXPECT_EQ(b.cfg.fraction, 0.25);  // file over default
+  EXPECT_FALSE(b.cfg.known);        // flag over default
+  EXPECT_EQ(b.cfg.mode, Mode::kA);  // flag over file
+  EXPECT_EQ(b.cfg.buffer, 200);     // default
   const nlohmann::json resolved = b.binder.to_json();
   EXPECT_EQ(resolved["horizon"], 5);
   EXPECT_EQ(resolved["mode"], "a");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "run_directory.hpp"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "seeds.hpp"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "summary.hpp"
 
 #include <gtest/gtest.h>
@@ -52,7 +53,7 @@ TEST(Summary, EpisodesToThresholdMedianIQRAndFinal) {
   EXPECT_EQ(*p.seeds[2].episodes_to_threshold, 4u);
   EXPECT_EQ(*p.seeds[2].steps_to_threshold, 800u);
   EXPECT_DOUBLE_EQ(*p.seeds[2].wall_seconds_to_threshold, 40.0);
-  EXPECT_DOUBLE_EQ(p.median_episodes, 2);     // {1, 2, 4}
+  EXPECT_DOUBLE_EQ(p.median_episodes, 2);  // {1, 2, 4}
   EXPECT_DOUBLE_EQ(p.q25_episodes, 1.5);
   EXPECT_DOUBLE_EQ(p.q75_episodes, 3);
   EXPECT_DOUBLE_EQ(p.median_wall_seconds, 20);

@@ -1,11 +1,12 @@
+// SPDX-License-Identifier: MIT
 #include "tidy_csv.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace pggpm::apps {

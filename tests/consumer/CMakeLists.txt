@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A downstream project, as a user would write it. Built by the consumer.* ctest cases.
 cmake_minimum_required(VERSION 3.16)
 project(pggpm_consumer LANGUAGES CXX)

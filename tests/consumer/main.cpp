@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A downstream program, as a user writes it: the umbrella header, the Pendulum and a GP
 // transition model learned online from it. Exits non-zero if anything is off.
 #include <pggpm/pggpm.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/core/assert.hpp"
 
 #include <gtest/gtest.h>

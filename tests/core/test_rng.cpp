@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Pcg64's own properties: advance, spawn keys, below() and normal(). Its
 // agreement with NumPy is test_rng_numpy.cpp (a recorded table).
 #include "pggpm/core/rng.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // pggpm::SeedSequence / Pcg64 against values recorded from NumPy 2.3.4
 // (data/reference/numpy_pcg64.csv, written by tools/record_pendulum_fixtures.py):
 // the entropy pool, generate_state, the PCG64 state after seeding, the first 20 raw

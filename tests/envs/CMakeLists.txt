@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_test(test_envs_pendulum test_pendulum.cpp)
 pggpm_add_test(test_envs_pendulum_replay test_pendulum_replay.cpp)
 pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Pendulum unit tests. Expected values come from gymnasium 1.4.0 (values it printed, and
 // pendulum.py's docstring), from mathematical identities, or
 // from a second run of the environment (determinism, save/load); the recorded
@@ -151,7 +152,7 @@ TEST(Pendulum, ObservationIsFloat32RoundedCosSinThetaDot) {
   EXPECT_EQ(obs(0), static_cast<double>(static_cast<float>(std::cos(100.0))));
   EXPECT_EQ(obs(1), static_cast<double>(static_cast<float>(std::sin(100.0))));
   EXPECT_EQ(obs(2), static_cast<double>(0.1f));
-  EXPECT_NE(obs(2), 0.1);  // really float32, not the double
+  EXPECT_NE(obs(2), 0.1);            // really float32, not the double
   EXPECT_EQ(env.state()(0), 100.0);  // never wrapped
 }
 
@@ -170,7 +171,7 @@ TEST(Pendulum, GravityIsConfigurable) {
 }
 
 TEST(Pendulum, AngleNormalizeUsesTheFlooredModulo) {
-  EXPECT_EQ(Pendulum::angle_normalize(kPi), -kPi);   // [−π, π): π maps to −π
+  EXPECT_EQ(Pendulum::angle_normalize(kPi), -kPi);  // [−π, π): π maps to −π
   EXPECT_EQ(Pendulum::angle_normalize(-kPi), -kPi);
   EXPECT_EQ(Pendulum::angle_normalize(0.0), 0.0);
   EXPECT_NEAR(Pendulum::angle_normalize(-4.0), 2 * kPi - 4.0, 1e-15);  // std::fmod would give −4 + 0

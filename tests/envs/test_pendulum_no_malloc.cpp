@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // step(), observation(), reward() and project_observation() allocate nothing: they run
 // under Eigen's runtime malloc guard.
 #include "no_malloc.hpp"  // first: the guard, live in Release too

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Replays gymnasium 1.4.0 Pendulum-v1, recorded by tools/record_pendulum_fixtures.py into
 // data/reference/ (see its README): the reset states of seeds 0..99 (each followed by two
 // unseeded resets), resets with x_init/y_init options, and 30 episodes (random, saturated
@@ -129,8 +130,8 @@ TEST(PendulumReplay, EpisodesMatchGymnasium) {
 
     for (std::size_t k = 1; k < ep_rows.size(); ++k) {
       const std::size_t r = ep_rows[k];
-      const std::string where = "episode " + std::to_string(id) + " (" + episodes.text(e, "kind") + ") t=" +
-                                std::to_string(steps.u64(r, "t"));
+      const std::string where = "episode " + std::to_string(id) + " (" + episodes.text(e, "kind") +
+                                ") t=" + std::to_string(steps.u64(r, "t"));
       Pendulum::Action a;
       a(0) = steps.f64(r, "action");
       const Pendulum::Result result = env.step(a);
@@ -154,10 +155,8 @@ TEST(PendulumReplay, EpisodesMatchGymnasium) {
         // The observation must itself be a float32 value...
         EXPECT_EQ(result.observation(i), static_cast<double>(static_cast<float>(result.observation(i)))) << where;
         // ...equal to gymnasium's up to the rounding of a slightly different state.
-        if (float32_actions)
-          EXPECT_LE(d, 1e-6) << where << " " << names[i];
-        else
-          EXPECT_LE(d, f32_ulp(expected)) << where << " " << names[i];
+        if (float32_actions) EXPECT_LE(d, 1e-6) << where << " " << names[i];
+        else EXPECT_LE(d, f32_ulp(expected)) << where << " " << names[i];
         err.obs = std::max(err.obs, d);
         err.obs_ulps = std::max(err.obs_ulps, d / f32_ulp(expected));
       }
@@ -174,9 +173,10 @@ TEST(PendulumReplay, EpisodesMatchGymnasium) {
   EXPECT_GE(truncations, 15);
   EXPECT_GE(kinds.size(), 10u);
 
-  std::printf("[ replay  ] %d transitions; double actions: max |state diff| %.3g, max |reward diff| %.3g, "
-              "max |obs diff| %.3g (%.3g float32 ulps)\n",
-              transitions, f64_errors.state, f64_errors.reward, f64_errors.obs, f64_errors.obs_ulps);
+  std::printf(
+      "[ replay  ] %d transitions; double actions: max |state diff| %.3g, max |reward diff| %.3g, "
+      "max |obs diff| %.3g (%.3g float32 ulps)\n",
+      transitions, f64_errors.state, f64_errors.reward, f64_errors.obs, f64_errors.obs_ulps);
   std::printf("[ replay  ] float32 actions: max |state diff| %.3g, max |reward diff| %.3g, max |obs diff| %.3g\n",
               f32_errors.state, f32_errors.reward, f32_errors.obs);
   ::testing::Test::RecordProperty("max_state_error_f64_actions", std::to_string(f64_errors.state));

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_test(test_gp_kernel test_kernel.cpp)
 pggpm_add_test(test_gp_sparse_online_gp test_sparse_online_gp.cpp)
 pggpm_add_test(test_gp_transition_reward_gp test_transition_reward_gp.cpp)

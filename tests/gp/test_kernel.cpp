@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/gp/kernel.hpp"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // add() (grow, project, discard, replace, drift check + refactorisation) and every
 // predict() allocate nothing: they run under Eigen's runtime malloc guard. The guard
 // is live in release builds too (no_malloc.hpp).

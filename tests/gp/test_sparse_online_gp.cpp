@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/gp/sparse_online_gp.hpp"
 #include "pggpm/gp/sparse_online_gp_io.hpp"
 

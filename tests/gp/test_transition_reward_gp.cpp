@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/gp/transition_reward_gp.hpp"
 
 #include <gtest/gtest.h>

@@ -1,2 +1,3 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_test(test_io_binary test_binary.cpp)
 pggpm_add_test(test_io_rng_record test_rng_record.cpp)

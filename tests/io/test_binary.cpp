@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/io/binary.hpp"
 
 #include <gtest/gtest.h>

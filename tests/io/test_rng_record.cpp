@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A Pcg64 through a binary record (io/rng_record.hpp): the stream continues exactly, and a
 // corrupt state is refused.
 #include "pggpm/io/rng_record.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/nn/adam.hpp"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // FrozenPolicy: equals the DDPG actor, round-trips bit for bit, refuses bad records with
 // a status, and act() allocates nothing (Eigen's guard and a counting operator new).
 #include "no_malloc.hpp"  // first: the guard, live in Release too
@@ -296,9 +297,9 @@ TEST(FrozenPolicy, RunsItsParameterBlockInPlace) {
   // workspace too small, an invalid shape.
   auto refused = [&](const float* p, std::size_t n, Activation hidden, std::size_t room, const int* shape) {
     status = PolicyStatus::kOk;
-    EXPECT_FALSE(FrozenPolicy::from_parameters(shape, 4, hidden, Activation::kTanh, p, n, workspace.data(), room,
-                                               &status)
-                     .has_value());
+    EXPECT_FALSE(
+        FrozenPolicy::from_parameters(shape, 4, hidden, Activation::kTanh, p, n, workspace.data(), room, &status)
+            .has_value());
     return status;
   };
   EXPECT_EQ(refused(block.data(), block.size() - 1, Activation::kReLU, workspace.size(), sizes),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The embedded path needs no exceptions: this file is compiled with -fno-exceptions
 // (tests/nn/CMakeLists.txt). It loads a FrozenPolicy from a record, into static storage
 // and into its own allocation, runs act(), and reads refusals as statuses.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/nn/mlp.hpp"
 
 #include <gtest/gtest.h>
@@ -45,13 +46,17 @@ void check_gradients(const MLPShape& shape, int batch, std::uint64_t seed) {
   EXPECT_LT(test::relative_error(dx.reshaped(), numeric_dx), 1e-6) << "input";
 }
 
-TEST(MLPGradient, SingleLayerIdentity) { check_gradients({{4, 3}, Activation::kIdentity, Activation::kIdentity}, 5, 1); }
+TEST(MLPGradient, SingleLayerIdentity) {
+  check_gradients({{4, 3}, Activation::kIdentity, Activation::kIdentity}, 5, 1);
+}
 TEST(MLPGradient, SingleLayerReLU) { check_gradients({{4, 6}, Activation::kReLU, Activation::kReLU}, 5, 2); }
 TEST(MLPGradient, SingleLayerTanh) { check_gradients({{4, 3}, Activation::kTanh, Activation::kTanh}, 5, 3); }
 TEST(MLPGradient, ReLUNetworkLinearOutput) {
   check_gradients({{5, 16, 12, 2}, Activation::kReLU, Activation::kIdentity}, 7, 4);
 }
-TEST(MLPGradient, ReLUNetworkTanhOutput) { check_gradients({{3, 20, 10, 1}, Activation::kReLU, Activation::kTanh}, 9, 5); }
+TEST(MLPGradient, ReLUNetworkTanhOutput) {
+  check_gradients({{3, 20, 10, 1}, Activation::kReLU, Activation::kTanh}, 9, 5);
+}
 TEST(MLPGradient, TanhNetwork) { check_gradients({{3, 8, 8, 3}, Activation::kTanh, Activation::kIdentity}, 1, 6); }
 // Big enough that the products go through the blocked GEMM path (rows, cols > 1).
 TEST(MLPGradient, WideBatch) { check_gradients({{3, 40, 30, 2}, Activation::kReLU, Activation::kIdentity}, 33, 7); }
@@ -81,10 +86,10 @@ TEST(MLP, FlatLayout) {
   MLP<float> net({{3, 4, 2}, Activation::kReLU, Activation::kIdentity}, 1);
   EXPECT_EQ(net.parameter_count(), 3 * 4 + 4 + 4 * 2 + 2);
   net.parameters().setLinSpaced(net.parameter_count(), 0, static_cast<float>(net.parameter_count() - 1));
-  EXPECT_EQ(net.weight(0)(1, 0), 1.0f);    // column-major W first
+  EXPECT_EQ(net.weight(0)(1, 0), 1.0f);  // column-major W first
   EXPECT_EQ(net.weight(0)(0, 1), 4.0f);
-  EXPECT_EQ(net.bias(0)(0), 12.0f);        // then b
-  EXPECT_EQ(net.weight(1)(0, 0), 16.0f);   // then the next layer
+  EXPECT_EQ(net.bias(0)(0), 12.0f);       // then b
+  EXPECT_EQ(net.weight(1)(0, 0), 16.0f);  // then the next layer
   EXPECT_EQ(net.bias(1)(1), 25.0f);
 }
 

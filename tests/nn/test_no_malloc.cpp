@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Forward, backward and the optimiser step allocate nothing: run them under Eigen's
 // runtime malloc guard (any heap allocation by Eigen aborts).
 #include "no_malloc.hpp"  // first: the guard, live in Release too

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 pggpm_add_test(test_rl_ddpg test_ddpg.cpp)
 pggpm_add_test(test_rl_replay_buffer test_replay_buffer.cpp)
 pggpm_add_test(test_rl_noise test_noise.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/ddpg.hpp"
 
 #include <gtest/gtest.h>
@@ -131,8 +132,8 @@ TEST(DDPGGradient, CriticLossParameters) {
   Fixture f;
   f.agent.critic_loss_and_gradient(f.batch);
   const Vd analytic = f.agent.critic().gradient();
-  const Vd numeric = central_differences(f.agent.critic().parameters(),
-                                        [&] { return reference_critic_loss(f.agent, f.batch); });
+  const Vd numeric =
+      central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, f.batch); });
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
 }
 
@@ -164,7 +165,7 @@ TEST(DDPGGradient, ActorObjective) {
   EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
   const Vd analytic = f.agent.actor().gradient();
   const Vd numeric = central_differences(f.agent.actor().parameters(),
-                                        [&] { return reference_actor_loss(f.agent, f.batch.observations); });
+                                         [&] { return reference_actor_loss(f.agent, f.batch.observations); });
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
   EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
 }
@@ -192,14 +193,15 @@ TEST(DDPG, OneUpdateMatchesIndependentComputation) {
   Vd critic_p = f.agent.critic().parameters();
   const Vd target_critic_p = f.agent.target_critic().parameters();
   const Vd target_actor_p = f.agent.target_actor().parameters();
-  const Vd gc = central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, batch); });
+  const Vd gc =
+      central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, batch); });
   reference_adam(critic_p, gc, f.agent.critic_optimizer().first_moment(), f.agent.critic_optimizer().second_moment(),
                  f.agent.critic_optimizer().steps(), c.critic_learning_rate);
   const Vd critic_before = f.agent.critic().parameters();
   f.agent.critic().parameters() = critic_p;
   Vd actor_p = f.agent.actor().parameters();
   const Vd ga = central_differences(f.agent.actor().parameters(),
-                                   [&] { return reference_actor_loss(f.agent, batch.observations); });
+                                    [&] { return reference_actor_loss(f.agent, batch.observations); });
   reference_adam(actor_p, ga, f.agent.actor_optimizer().first_moment(), f.agent.actor_optimizer().second_moment(),
                  f.agent.actor_optimizer().steps(), c.actor_learning_rate);
   f.agent.critic().parameters() = critic_before;

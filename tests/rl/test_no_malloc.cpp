@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // act(), update(), replay sampling and noise allocate nothing (Eigen's malloc guard).
 #include "no_malloc.hpp"  // first: the guard, live in Release too
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/noise.hpp"
 
 #include <gtest/gtest.h>

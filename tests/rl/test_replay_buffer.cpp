@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/replay_buffer.hpp"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,6 @@
-#include "pggpm/rl/training_loop.hpp"
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/presets.hpp"
+#include "pggpm/rl/training_loop.hpp"
 
 #include <gtest/gtest.h>
 
@@ -270,11 +271,14 @@ TEST(TrainingLoop, TakesAnyFittableModel) {
   const EpisodeRecord r2 = loop.run_episode();
   EXPECT_EQ(r2.imaginary_samples, 200u * 16u);
   EXPECT_LT(r2.model_observation_mse, 1e-9);  // the true dynamics predict B (float-rounded inputs)
-  TrueModelLoop ddpg(envs::Pendulum(), envs::Pendulum(), [] {
-    LoopConfig c = pggpm_config();
-    c.algorithm = Algorithm::kDDPG;
-    return c;
-  }(), 8, test::TruePendulumModel{});
+  TrueModelLoop ddpg(
+      envs::Pendulum(), envs::Pendulum(),
+      [] {
+        LoopConfig c = pggpm_config();
+        c.algorithm = Algorithm::kDDPG;
+        return c;
+      }(),
+      8, test::TruePendulumModel{});
   EXPECT_EQ(ddpg.model(), nullptr);
 }
 

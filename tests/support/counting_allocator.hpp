@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Counts every heap allocation of the program (operator new in all its forms), so a test
 // can show that code makes none at all: Eigen's malloc guard sees only Eigen's own

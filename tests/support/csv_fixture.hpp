@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A minimal reader for the CSV fixtures in data/reference/ (written by
 // tools/record_pendulum_fixtures.py): '#' comment lines, one header line, comma-separated

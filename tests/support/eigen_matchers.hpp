@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // IsNear: element-wise comparison of two Eigen matrices that prints both sides.
 //
@@ -29,8 +30,8 @@ template <class A, class B>
   };
   std::ostringstream msg;
   if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
-    msg << "shapes differ: actual " << actual.rows() << "x" << actual.cols() << ", expected " << expected.rows()
-        << "x" << expected.cols();
+    msg << "shapes differ: actual " << actual.rows() << "x" << actual.cols() << ", expected " << expected.rows() << "x"
+        << expected.cols();
     return ::testing::AssertionFailure() << msg.str();
   }
   double worst = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The seeds of the recorded NumPy generator outputs, data/reference/numpy_pcg64.csv
 // (RNG_SEEDS of tools/record_pendulum_fixtures.py): small, large and edge-of-range

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Independent dense references for the GP tests, in long double: an exact batch GP, the
 // prediction implied by a posterior over basis values, and the closed forms of the

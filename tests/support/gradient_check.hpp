@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Gradient checks: central differences of a scalar function against an analytic gradient.
 //

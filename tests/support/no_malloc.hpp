@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Include FIRST in a test that proves code allocates nothing: it turns on Eigen's runtime
 // malloc guard and keeps it live in Release. Eigen checks the guard with eigen_assert,
@@ -10,8 +11,8 @@
 #endif
 #undef NDEBUG
 #define EIGEN_RUNTIME_NO_MALLOC
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 namespace pggpm::test {
 

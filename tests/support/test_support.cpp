@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The test kit's own checks: IsNear fails on a shape mismatch, a difference above the
 // tolerance and NaN, and names the worst entry; central_differences matches a known
 // gradient and restores its input exactly.

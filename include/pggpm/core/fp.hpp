@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Floating-point helpers for bit-exact reproduction of a reference (NumPy, gymnasium)
 // whatever flags the including project compiles with.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Random numbers, identical to NumPy's where gymnasium uses them.
 //
@@ -189,8 +190,7 @@ class Pcg64 {
 
   /// The generator with exactly this state and increment (the words state_hi() ...
   /// inc_lo() return). The increment must be odd, as every PCG64 increment is.
-  static Pcg64 from_state(std::uint64_t state_hi, std::uint64_t state_lo, std::uint64_t inc_hi,
-                          std::uint64_t inc_lo) {
+  static Pcg64 from_state(std::uint64_t state_hi, std::uint64_t state_lo, std::uint64_t inc_hi, std::uint64_t inc_lo) {
     PGGPM_ENSURE((inc_lo & 1u) == 1u, "Pcg64::from_state: the increment must be odd");
     Pcg64 g;
     g.state_ = U128{state_hi, state_lo};
@@ -205,8 +205,7 @@ class Pcg64 {
   std::uint64_t inc_lo() const { return inc_.lo; }
 
   friend bool operator==(const Pcg64& a, const Pcg64& b) {
-    return a.state_.hi == b.state_.hi && a.state_.lo == b.state_.lo && a.inc_.hi == b.inc_.hi &&
-           a.inc_.lo == b.inc_.lo;
+    return a.state_.hi == b.state_.hi && a.state_.lo == b.state_.lo && a.inc_.hi == b.inc_.hi && a.inc_.lo == b.inc_.lo;
   }
   friend bool operator!=(const Pcg64& a, const Pcg64& b) { return !(a == b); }
 

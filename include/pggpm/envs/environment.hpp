@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The environment contract: what every pggpm environment provides, so that the
 // algorithms (DDPG, the GP-model rollouts of PGGPM), the apps and the tests can be written
@@ -70,9 +71,9 @@ struct has_environment_members : std::false_type {};
 template <class E>
 struct has_environment_members<
     E, std::void_t<decltype(E::kObservationDim), decltype(E::kActionDim), decltype(E::kMaxEpisodeSteps),
-                   typename E::Observation, typename E::Action,
-                   decltype(std::declval<const E&>().action_low()), decltype(std::declval<const E&>().action_high()),
-                   decltype(std::declval<E&>().reset()), decltype(std::declval<E&>().reset(std::uint64_t{0})),
+                   typename E::Observation, typename E::Action, decltype(std::declval<const E&>().action_low()),
+                   decltype(std::declval<const E&>().action_high()), decltype(std::declval<E&>().reset()),
+                   decltype(std::declval<E&>().reset(std::uint64_t{0})),
                    decltype(std::declval<E&>().step(std::declval<const typename E::Action&>())),
                    decltype(std::declval<const E&>().elapsed_steps()),
                    decltype(std::declval<const E&>().save(std::declval<io::BinaryWriter&>())),
@@ -115,6 +116,6 @@ inline constexpr bool is_environment_v = detail::has_environment_members<E>::val
 /// project_observation() hooks used by model-based rollouts.
 template <class E>
 inline constexpr bool is_model_rollout_environment_v =
-    is_environment_v<E> && detail::has_model_rollout_members<E>::value;
+    is_environment_v<E>&& detail::has_model_rollout_members<E>::value;
 
 }  // namespace pggpm::envs

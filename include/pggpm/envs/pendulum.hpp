@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The inverted pendulum swing-up, matching gymnasium 1.4.0 `Pendulum-v1` as made by
 // `gymnasium.make("Pendulum-v1")` (PendulumEnv inside TimeLimit(200)); docs/spec.md §2.
@@ -100,8 +101,7 @@ class Pendulum {
   using Action = Eigen::Matrix<double, kActionDim, 1>;            ///< torque; clipped to [−2, 2] by step()
   using Result = StepResult<Observation>;
 
-  explicit Pendulum(double g = kDefaultGravity)
-      : g_(g), gravity_coefficient_((3.0 * g) / (2.0 * kLength)) {
+  explicit Pendulum(double g = kDefaultGravity) : g_(g), gravity_coefficient_((3.0 * g) / (2.0 * kLength)) {
     PGGPM_ENSURE(std::isfinite(g), "Pendulum: gravity g must be finite (got %g)", g);
   }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // What one environment step returns (gymnasium's (obs, reward, terminated, truncated)
 // without the info dict).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The former name of gp::TransitionRewardGP (gp/transition_reward_gp.hpp), kept until
 // every caller has moved.

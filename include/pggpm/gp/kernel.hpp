@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Squared-exponential kernel (paper eq. 22; docs/spec.md §4.1) with one length-scale or one per input
 // dimension (ARD):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Affine input/target scaling for the GP models: z = (x − offset) / scale per entry.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // SparseOnlineGP: a budgeted sparse online Gaussian process (paper Sec. III, Algorithm 1;
 // docs/spec.md §4; Csató & Opper 2002) learning D outputs of an input x = [s; a] one sample

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // TransitionRewardGP: the model M of paper Algorithm 2 (docs/spec.md §4.8) for an environment with
 // S-dimensional states and A-dimensional actions — a transition GP (D = S outputs: the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A small binary format shared by every save/load in pggpm (GP models, networks,
 // optimiser moments, replay buffers, random generators, whole checkpoints).
@@ -162,8 +163,7 @@ class BinaryReader {
     const RecordStatus s = parser_.matrix(sizeof(Scalar), rows, cols, f);
     PGGPM_ENSURE(s != RecordStatus::kWrongScalar, "%s: stored scalar is %u bytes wide, this build expects %zu", what_,
                  static_cast<unsigned>(f.width), sizeof(Scalar));
-    PGGPM_ENSURE(s != RecordStatus::kBadMatrixSize || (f.rows >= 0 && f.cols >= 0), "%s: negative matrix size",
-                 what_);
+    PGGPM_ENSURE(s != RecordStatus::kBadMatrixSize || (f.rows >= 0 && f.cols >= 0), "%s: negative matrix size", what_);
     PGGPM_ENSURE(s != RecordStatus::kBadMatrixSize, "%s: stored matrix is %lldx%lld, expected %lldx%lld", what_,
                  static_cast<long long>(f.rows), static_cast<long long>(f.cols), static_cast<long long>(rows),
                  static_cast<long long>(cols));

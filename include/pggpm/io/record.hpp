@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The framing of pggpm's binary records, parsed without exceptions, allocation or Eigen:
 // the one parser behind io::BinaryReader (io/binary.hpp throws on top of it) and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A Pcg64's whole state (four 64-bit words: state and increment, high word first) in a
 // binary record, restored exactly. Here rather than in core/rng.hpp so that core depends

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Element-wise activations of a dense layer, applied in place to a layer's output, and
 // their derivatives expressed through the output (so the backward pass needs only the
@@ -42,9 +43,7 @@ void multiply_by_derivative(Activation a, Eigen::MatrixBase<DerivedG>& g, const 
     case Activation::kReLU:
       g.derived() = (y.array() > Scalar(0)).select(g.derived().array(), Scalar(0)).matrix();
       break;
-    case Activation::kTanh:
-      g.derived() = (g.derived().array() * (Scalar(1) - y.array().square())).matrix();
-      break;
+    case Activation::kTanh: g.derived() = (g.derived().array() * (Scalar(1) - y.array().square())).matrix(); break;
   }
 }
 

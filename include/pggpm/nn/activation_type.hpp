@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The activations a dense layer can apply, as a plain enumeration with no dependencies,
 // so a target-side header (nn/frozen_policy.hpp) can name them. Their definitions and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Adam (Kingma & Ba 2015) with bias correction, in PyTorch's arithmetic
 // (torch.optim.Adam, foreach=False): with g the gradient,
@@ -65,7 +66,8 @@ class Adam {
     Scalar clip = 1;
     if (config_.max_grad_norm > 0) {
       const double norm = static_cast<double>(gradient.norm());
-      if (config_.max_grad_norm / (norm + 1e-6) < 1.0) clip = static_cast<Scalar>(config_.max_grad_norm / (norm + 1e-6));
+      if (config_.max_grad_norm / (norm + 1e-6) < 1.0)
+        clip = static_cast<Scalar>(config_.max_grad_norm / (norm + 1e-6));
     }
     ++t_;
     const double bc1 = 1.0 - std::pow(config_.beta1, static_cast<double>(t_));

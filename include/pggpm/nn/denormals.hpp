@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Scoped flush-to-zero / denormals-are-zero for the hot loops of training.
 //

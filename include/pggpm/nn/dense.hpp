@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // One dense layer y = f(W x + b), batched (one column per sample), as a view into the
 // flat parameter and gradient vectors of its network. The layer owns no parameters; it

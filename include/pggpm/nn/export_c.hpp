@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A FrozenPolicy (nn/frozen_policy.hpp) as one self-contained C99 header, for firmware
 // written in C: the packed parameter block as a `static const float` array (it goes to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The training side of nn::FrozenPolicy (nn/frozen_policy.hpp, the target header):
 // freezing a trained MLP, writing and reading its record with the throwing io/binary.hpp

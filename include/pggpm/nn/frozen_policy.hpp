@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A trained deterministic policy frozen for deployment: float weights laid out for the
 // single-observation kernel (nn/detail/matvec.hpp), π(s) = c + h ⊙ f(MLP(s)).

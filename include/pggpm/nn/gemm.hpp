@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // C += alpha · op(A) · op(B) on raw column-major storage with packing buffers allocated
 // once, so the products of the forward and backward passes allocate nothing.
@@ -44,8 +45,8 @@ class Gemm {
   /// C (rows×cols, leading dimension ldc) += alpha · op(A) · op(B), op(X) = X or Xᵀ.
   /// A is stored rows×depth (or depth×rows if trans_a) with leading dimension lda; B
   /// depth×cols (or cols×depth if trans_b) with leading dimension ldb.
-  void run(bool trans_a, bool trans_b, Index rows, Index cols, Index depth, const Scalar* a, Index lda,
-           const Scalar* b, Index ldb, Scalar* c, Index ldc, Scalar alpha) const {
+  void run(bool trans_a, bool trans_b, Index rows, Index cols, Index depth, const Scalar* a, Index lda, const Scalar* b,
+           Index ldb, Scalar* c, Index ldc, Scalar alpha) const {
     PGGPM_ASSERT(rows <= max_rows_ && cols <= max_cols_ && depth <= max_depth_);
     if (rows == 0 || cols == 0 || depth == 0) return;
     if (rows == 1 || cols == 1 || !blocking_) {
@@ -54,17 +55,17 @@ class Gemm {
     }
     using namespace Eigen;
     if (!trans_a && !trans_b)
-      internal::general_matrix_matrix_product<Index, Scalar, ColMajor, false, Scalar, ColMajor, false, ColMajor, 1>::run(
-          rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
+      internal::general_matrix_matrix_product<Index, Scalar, ColMajor, false, Scalar, ColMajor, false, ColMajor,
+                                              1>::run(rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
     else if (trans_a && !trans_b)
-      internal::general_matrix_matrix_product<Index, Scalar, RowMajor, false, Scalar, ColMajor, false, ColMajor, 1>::run(
-          rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
+      internal::general_matrix_matrix_product<Index, Scalar, RowMajor, false, Scalar, ColMajor, false, ColMajor,
+                                              1>::run(rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
     else if (!trans_a && trans_b)
-      internal::general_matrix_matrix_product<Index, Scalar, ColMajor, false, Scalar, RowMajor, false, ColMajor, 1>::run(
-          rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
+      internal::general_matrix_matrix_product<Index, Scalar, ColMajor, false, Scalar, RowMajor, false, ColMajor,
+                                              1>::run(rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
     else
-      internal::general_matrix_matrix_product<Index, Scalar, RowMajor, false, Scalar, RowMajor, false, ColMajor, 1>::run(
-          rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
+      internal::general_matrix_matrix_product<Index, Scalar, RowMajor, false, Scalar, RowMajor, false, ColMajor,
+                                              1>::run(rows, cols, depth, a, lda, b, ldb, c, 1, ldc, alpha, *blocking_);
   }
 
  private:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // A multi-layer perceptron of dense layers with all parameters in one flat vector.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Deep Deterministic Policy Gradient (Lillicrap et al. 2015; docs/spec.md §6).
 //
@@ -52,10 +53,10 @@ struct DDPGConfig {
   /// L2 on the actor (Adam, coupled); off in SB3/cleanrl (rl::pendulum_comparison_config:
   /// 1e-3, docs/measurements.md §3).
   double actor_weight_decay = 0.0;
-  double max_grad_norm = 0.0;                   ///< off, as in SB3's DDPG and cleanrl.
+  double max_grad_norm = 0.0;  ///< off, as in SB3's DDPG and cleanrl.
   /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
   int batch_size = 256;
-  double final_layer_init = 3e-3;               ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
+  double final_layer_init = 3e-3;  ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
 
   void validate() const {
     for (int h : actor_hidden) PGGPM_ENSURE(h >= 1, "DDPGConfig.actor_hidden sizes must be positive (got %d)", h);
@@ -70,8 +71,8 @@ struct DDPGConfig {
                  "DDPGConfig.critic_weight_decay must be >= 0 (got %g)", critic_weight_decay);
     PGGPM_ENSURE(actor_weight_decay >= 0 && std::isfinite(actor_weight_decay),
                  "DDPGConfig.actor_weight_decay must be >= 0 (got %g)", actor_weight_decay);
-    PGGPM_ENSURE(max_grad_norm >= 0 && std::isfinite(max_grad_norm),
-                 "DDPGConfig.max_grad_norm must be >= 0 (got %g)", max_grad_norm);
+    PGGPM_ENSURE(max_grad_norm >= 0 && std::isfinite(max_grad_norm), "DDPGConfig.max_grad_norm must be >= 0 (got %g)",
+                 max_grad_norm);
     PGGPM_ENSURE(batch_size >= 1, "DDPGConfig.batch_size must be at least 1 (got %d)", batch_size);
     PGGPM_ENSURE(std::isfinite(final_layer_init), "DDPGConfig.final_layer_init must be finite");
   }
@@ -101,11 +102,10 @@ class DDPG {
         critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
         target_actor_(actor_shape(observation_dim, action_low.size(), config), config.batch_size),
         target_critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
-        actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8, config.actor_weight_decay,
-                                                                  config.max_grad_norm}),
-        critic_optimizer_(critic_.parameter_count(),
-                          nn::AdamConfig{config.critic_learning_rate, 0.9, 0.999, 1e-8, config.critic_weight_decay,
-                                         config.max_grad_norm}) {
+        actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8,
+                                                                  config.actor_weight_decay, config.max_grad_norm}),
+        critic_optimizer_(critic_.parameter_count(), nn::AdamConfig{config.critic_learning_rate, 0.9, 0.999, 1e-8,
+                                                                    config.critic_weight_decay, config.max_grad_norm}) {
     PGGPM_ENSURE(observation_dim >= 1, "DDPG: observation_dim must be positive");
     PGGPM_ENSURE(action_low.size() >= 1 && action_low.size() == action_high.size(),
                  "DDPG: action bounds must be non-empty and of equal length (%lld, %lld)",
@@ -339,7 +339,8 @@ class DDPG {
     Eigen::VectorXd low, high;
     r.matrix(low, action_dim_, 1);
     r.matrix(high, action_dim_, 1);
-    PGGPM_ENSURE(low == action_low_ && high == action_high_, "DDPG agent: stored action bounds differ from this agent's");
+    PGGPM_ENSURE(low == action_low_ && high == action_high_,
+                 "DDPG agent: stored action bounds differ from this agent's");
     const double gamma = r.pod<double>(), tau = r.pod<double>();
     PGGPM_ENSURE(gamma == config_.gamma && tau == config_.tau,
                  "DDPG agent: stored gamma/tau (%g/%g) differ from this agent's (%g/%g)", gamma, tau, config_.gamma,
@@ -406,7 +407,7 @@ class DDPG {
   nn::Adam<Scalar> actor_optimizer_, critic_optimizer_;
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
   Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
-  Vector act_gather_value_;                // and its gathered inputs
+  Vector act_gather_value_;               // and its gathered inputs
   Eigen::VectorXi act_gather_column_;
   Row targets_, dloss_dq_;
   std::uint64_t updates_ = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Exploration noise added to the deterministic policy's action, each drawing from an
 // explicit Pcg64 (no hidden generator).
@@ -102,8 +103,7 @@ class OrnsteinUhlenbeckNoise {
     r.matrix(s, dim(), 1);
     r.matrix(x, dim(), 1);
     r.expect_end();
-    PGGPM_ENSURE(std::isfinite(theta) && theta >= 0 && std::isfinite(dt) && dt > 0 && s.allFinite() &&
-                     x.allFinite(),
+    PGGPM_ENSURE(std::isfinite(theta) && theta >= 0 && std::isfinite(dt) && dt > 0 && s.allFinite() && x.allFinite(),
                  "Ornstein-Uhlenbeck noise: corrupt record");
     theta_ = theta;
     dt_ = dt;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Measured configurations. The struct defaults (DDPGConfig, TrainingConfig,
 // ModelAugmentationConfig) are each field's named source — the DDPG paper, SB3, rl-zoo —

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Replay memory: a ring buffer of fixed capacity holding transitions (s, a, r, s', d)
 // with d = terminated. Truncation (a time limit) is not stored: it never gates the
@@ -95,8 +96,7 @@ class ReplayBuffer {
                  static_cast<long long>(observation.size()), static_cast<long long>(action.size()),
                  static_cast<long long>(next_observation.size()), static_cast<long long>(observation_dim_),
                  static_cast<long long>(action_dim_));
-    PGGPM_ENSURE(observation.allFinite() && action.allFinite() && next_observation.allFinite() &&
-                     std::isfinite(reward),
+    PGGPM_ENSURE(observation.allFinite() && action.allFinite() && next_observation.allFinite() && std::isfinite(reward),
                  "ReplayBuffer::add: transition contains NaN or infinity");
     // What is stored is the Scalar value: a finite double beyond Scalar's range (1e39 for
     // float) would be stored as infinity. Checked in double, before any cast.
@@ -106,9 +106,10 @@ class ReplayBuffer {
       representable = representable && fits(static_cast<double>(observation.coeff(r))) &&
                       fits(static_cast<double>(next_observation.coeff(r)));
     for (Index r = 0; r < action_dim_; ++r) representable = representable && fits(static_cast<double>(action.coeff(r)));
-    PGGPM_ENSURE(representable, "ReplayBuffer::add: a value of the transition is outside the range of the buffer's "
-                                "%zu-byte scalar (|x| > %g)", sizeof(Scalar),
-                 static_cast<double>(std::numeric_limits<Scalar>::max()));
+    PGGPM_ENSURE(representable,
+                 "ReplayBuffer::add: a value of the transition is outside the range of the buffer's "
+                 "%zu-byte scalar (|x| > %g)",
+                 sizeof(Scalar), static_cast<double>(std::numeric_limits<Scalar>::max()));
     const Index i = next_;
     // Element loops: tiny fixed-size inputs into a dynamic column (GCC 12 warns about the
     // vectorised path of the equivalent Eigen assignment).

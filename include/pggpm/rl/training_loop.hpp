@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The training loop shared by every algorithm: paper Algorithm 2 (PGGPM), which with the
 // GP model switched off (Algorithm::kDDPG) is plain DDPG — same loop, same streams, same
@@ -80,7 +81,7 @@ inline const char* algorithm_name(Algorithm a) { return a == Algorithm::kPGGPM ?
 struct TrainingConfig {
   /// Uniform-random steps before learning starts (200: one Pendulum episode).
   int warmup_steps = 200;
-  int updates_per_step = 1;                ///< SB3 train_freq 1, gradient_steps 1; cleanrl.
+  int updates_per_step = 1;  ///< SB3 train_freq 1, gradient_steps 1; cleanrl.
   /// Agent updates per real step once a model exists (PGGPM only; DDPG never has one and
   /// always uses updates_per_step). Most of PGGPM's lead on Pendulum comes from this
   /// ratio (docs/measurements.md §2); set it equal to updates_per_step for equal budgets.
@@ -89,10 +90,10 @@ struct TrainingConfig {
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
   double noise_sigma = 0.1;
-  double ou_theta = 0.15;                 ///< DDPG paper.
-  double ou_dt = 1e-2;                    ///< OpenAI baselines / SB3.
-  std::int64_t replay_capacity = 200000;  ///< rl-zoo Pendulum.
-  int eval_episodes = 20;                 ///< fixed evaluation starts per evaluation.
+  double ou_theta = 0.15;                                 ///< DDPG paper.
+  double ou_dt = 1e-2;                                    ///< OpenAI baselines / SB3.
+  std::int64_t replay_capacity = 200000;                  ///< rl-zoo Pendulum.
+  int eval_episodes = 20;                                 ///< fixed evaluation starts per evaluation.
   std::uint64_t eval_seed_base = std::uint64_t{1} << 31;  ///< first evaluation seed.
 
   void validate() const {
@@ -109,7 +110,8 @@ struct TrainingConfig {
     PGGPM_ENSURE(eval_episodes >= 0, "TrainingConfig.eval_episodes must be >= 0 (got %d)", eval_episodes);
     PGGPM_ENSURE(eval_seed_base >= (std::uint64_t{1} << 31),
                  "TrainingConfig.eval_seed_base must be >= 2^31 so evaluation starts differ from training starts");
-    PGGPM_ENSURE(eval_seed_base <= ~std::uint64_t{0} - static_cast<std::uint64_t>(eval_episodes > 0 ? eval_episodes : 0),
+    PGGPM_ENSURE(eval_seed_base <=
+                     ~std::uint64_t{0} - static_cast<std::uint64_t>(eval_episodes > 0 ? eval_episodes : 0),
                  "TrainingConfig.eval_seed_base + eval_episodes must not pass 2^64 (the evaluation seeds would wrap "
                  "into the training range)");
   }
@@ -160,8 +162,7 @@ struct EpisodeRecord {
 /// Env: the environment (contract above). Scalar: the agent's and the replay buffers'
 /// precision. Model: the model of the model part, a fittable model (rl/model/concepts.hpp);
 /// by default the paper's GP model, built from LoopConfig::model.
-template <class Env, class Scalar = float,
-          class Model = GPRolloutModel<Env::kObservationDim, Env::kActionDim>>
+template <class Env, class Scalar = float, class Model = GPRolloutModel<Env::kObservationDim, Env::kActionDim>>
 class TrainingLoop {
  public:
   static constexpr int S = Env::kObservationDim;
@@ -184,8 +185,7 @@ class TrainingLoop {
   /// With a model of the caller's (moved in; used by kPGGPM, ignored by kDDPG). Its
   /// predict() is asked for at most config.augmentation.rollout_batch columns.
   TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed, Model model)
-      : TrainingLoop(std::move(train_env), std::move(eval_env), config, seed,
-                     std::optional<Model>(std::move(model))) {}
+      : TrainingLoop(std::move(train_env), std::move(eval_env), config, seed, std::optional<Model>(std::move(model))) {}
 
   TrainingLoop(const TrainingLoop&) = delete;  // actor_ points at agent_
   TrainingLoop& operator=(const TrainingLoop&) = delete;
@@ -213,20 +213,20 @@ class TrainingLoop {
     Observation s = train_env_.reset(reset_seed);  // line 7
     double critic_loss_sum = 0, actor_loss_sum = 0;
     std::uint64_t episode_updates = 0;
-    for (;;) {                                       // line 8
-      select_action(s, action_);                     // line 9
-      const auto step = train_env_.step(action_);    // line 10
+    for (;;) {                                     // line 8
+      select_action(s, action_);                   // line 9
+      const auto step = train_env_.step(action_);  // line 10
       ++env_steps_;
       record.train_return += step.reward;
       replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
       if (augmentation_) {
         augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
-        augmentation_->maybe_rollout(actor_, replay_);                                // lines 12–16
+        augmentation_->maybe_rollout(actor_, replay_);                                 // lines 12–16
       }
       if (env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps)) {
         const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
         for (int u = 0; u < updates; ++u) {
-          sample_minibatch(batch_);                            // line 17
+          sample_minibatch(batch_);                             // line 17
           const DDPGUpdateStats stats = agent_.update(batch_);  // lines 18–22
           critic_loss_sum += stats.critic_loss;
           actor_loss_sum += stats.actor_loss;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Tests of include/pggpm/rl/model/ (Algorithm 2's model part).
 pggpm_add_test(test_rl_model_imaginary_rollout test_imaginary_rollout.cpp)
 pggpm_add_test(test_rl_model_augmentation test_augmentation.cpp)

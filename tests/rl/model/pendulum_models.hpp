@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Stand-in models for the rollout and augmentation tests. They are fittable models
 // (rl/model/concepts.hpp) without any GP code.
@@ -30,7 +31,7 @@ bool same3(const X& x, const Y& y) {
 
 struct TruePendulumModel {
   envs::Pendulum env{envs::Pendulum::kDefaultGravity};  // scratch: set_state before every step
-  std::uint64_t samples = 0;  // add() calls since the last reset()
+  std::uint64_t samples = 0;                            // add() calls since the last reset()
   std::uint64_t resets = 0;
   std::vector<double> added_rewards;  // in add() order (reserved by the test when it matters)
   double variance = 0.0;              // reported predictive variance (both outputs)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/model/augmentation.hpp"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GPRolloutModel: the paper's GP pair learns Pendulum through ModelAugmentation, rolls out
 // accurately without allocating, and saves and loads with the component.
 #include "no_malloc.hpp"  // first: the guard, live in Release too

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #include "pggpm/rl/model/imaginary_rollout.hpp"
 
 #include <gtest/gtest.h>
@@ -248,7 +249,7 @@ TEST(ImaginaryRollout, RejectsBadInput) {
   ReplayBuffer<float> out(3, 1, 100);
   Pcg64 rng(1);
   EXPECT_THROW(rollout.run(Eigen::MatrixXd::Zero(2, 4), Policy{}, model, rng, out), Error);  // rows
-  EXPECT_THROW(rollout.run(pendulum_starts(5), Policy{}, model, rng, out), Error);          // too many
+  EXPECT_THROW(rollout.run(pendulum_starts(5), Policy{}, model, rng, out), Error);           // too many
   Eigen::MatrixXd nan_start = pendulum_starts(2);
   nan_start(2, 1) = NAN;
   EXPECT_THROW(rollout.run(nan_start, Policy{}, model, rng, out), Error);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Rollouts, the augmentation component's per-step calls and its fit allocate nothing.
 #include "no_malloc.hpp"  // first: the guard, live in Release too
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Single-vector dense layers, y = f(W x + b), in float: the kernel behind
 // nn::FrozenPolicy::act and rl::DDPG<float>::act.
@@ -76,9 +77,9 @@ typedef MatVecArray<4> MatVecNative;
 typedef MatVecArray<4> MatVecF4;
 #endif
 
-inline constexpr int kMatVecLanes = 16;                      ///< rows per block of the packed layout
-inline constexpr int kMatVecPanelVectors = 8;                ///< accumulators of a full panel
-inline constexpr int kPanelRows = kMatVecLanes * 8;          ///< rows per panel of the packed layout
+inline constexpr int kMatVecLanes = 16;              ///< rows per block of the packed layout
+inline constexpr int kMatVecPanelVectors = 8;        ///< accumulators of a full panel
+inline constexpr int kPanelRows = kMatVecLanes * 8;  ///< rows per panel of the packed layout
 inline constexpr int kMatVecNativeLanes = static_cast<int>(sizeof(MatVecNative) / sizeof(float));
 static_assert(kMatVecLanes % kMatVecNativeLanes == 0, "a 16-row block must be whole native vectors");
 
@@ -258,8 +259,8 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y, const M
       const int rows = padded_rows(l.out);
       for (int r0 = 0; r0 < rows; r0 += kPanelRows) {
         const int panel_rows = rows - r0 < kPanelRows ? rows - r0 : kPanelRows;
-        matvec_rows(panel_rows, kMatVecPanelVectors, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows,
-                    g.column, g.value, n, l.b + r0, y + r0);
+        matvec_rows(panel_rows, kMatVecPanelVectors, l.w + static_cast<std::ptrdiff_t>(r0) * l.in, panel_rows, g.column,
+                    g.value, n, l.b + r0, y + r0);
       }
       matvec_activate(l.activation, y, rows);
       return;
@@ -282,9 +283,18 @@ inline void matvec_layer(const MatVecLayer& l, const float* x, float* y, const M
       matvec_rows(wide, kMatVecPanelVectors, l.w, l.ld, c, v, n, l.b, y);
       int r0 = wide;
       switch ((l.out - r0) / 4) {  // 0..3 vectors of four rows (fewer than a native vector)
-        case 1: matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 4; break;
-        case 2: matvec_panel<MatVecF4, 2>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 8; break;
-        case 3: matvec_panel<MatVecF4, 3>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0); r0 += 12; break;
+        case 1:
+          matvec_panel<MatVecF4, 1>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0);
+          r0 += 4;
+          break;
+        case 2:
+          matvec_panel<MatVecF4, 2>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0);
+          r0 += 8;
+          break;
+        case 3:
+          matvec_panel<MatVecF4, 3>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0);
+          r0 += 12;
+          break;
         default: break;
       }
       for (; r0 < l.out; ++r0) matvec_panel<float, 1>(l.w + r0, l.ld, c, v, n, l.b + r0, y + r0);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // ModelAugmentation: the model part of paper Algorithm 2 (docs/spec.md §5) as one
 // component that a training loop calls at three points: it learns a model from real
@@ -92,12 +93,12 @@ struct ModelAugmentationConfig {
 
 /// Counters since construction.
 struct ModelAugmentationStats {
-  std::uint64_t real_transitions = 0;     ///< seen by on_real_transition()
-  std::uint64_t fits = 0;                 ///< model fits
-  std::uint64_t rollout_batches = 0;      ///< maybe_rollout() calls that rolled out
-  std::uint64_t imaginary_samples = 0;    ///< imagined transitions stored in R_gp
-  std::uint64_t stopped_variance = 0;     ///< branches stopped by the variance bound
-  std::uint64_t stopped_invalid = 0;      ///< branches stopped by a non-finite prediction
+  std::uint64_t real_transitions = 0;   ///< seen by on_real_transition()
+  std::uint64_t fits = 0;               ///< model fits
+  std::uint64_t rollout_batches = 0;    ///< maybe_rollout() calls that rolled out
+  std::uint64_t imaginary_samples = 0;  ///< imagined transitions stored in R_gp
+  std::uint64_t stopped_variance = 0;   ///< branches stopped by the variance bound
+  std::uint64_t stopped_invalid = 0;    ///< branches stopped by a non-finite prediction
   /// One-step error of the model on B just before the last fit (mean squared error per
   /// observation dimension, and of the reward); NaN before the first fit on a model.
   double holdout_observation_mse = std::numeric_limits<double>::quiet_NaN();
@@ -115,7 +116,7 @@ class ModelAugmentation {
   /// `model` is moved in (its initial state is the empty model M = ∅ unless it already
   /// holds samples); `rng` is this component's stream.
   ModelAugmentation(const ModelAugmentationConfig& config, Model model, const Eigen::VectorXd& action_low,
-                 const Eigen::VectorXd& action_high, Pcg64 rng)
+                    const Eigen::VectorXd& action_high, Pcg64 rng)
       : config_((config.validate(), config)),
         model_(std::move(model)),
         rollout_(config.rollout, action_low, action_high, config.rollout_batch),

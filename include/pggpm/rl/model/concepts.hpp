@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // The two things Algorithm 2's model part asks of a model M (docs/spec.md §5).
 //
@@ -53,14 +54,14 @@ template <class M, class = void>
 struct has_fit_members : std::false_type {};
 template <class M>
 struct has_fit_members<
-    M, std::void_t<decltype(std::declval<M&>().reset()),
-                   decltype(std::declval<M&>().add(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
-                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(), 0.0,
-                                                   std::declval<const Eigen::Ref<const Eigen::VectorXd>&>())),
-                   decltype(std::declval<const M&>().empty()),
-                   decltype(std::declval<const M&>().transition_basis_size()),
-                   decltype(std::declval<const M&>().reward_basis_size()), decltype(std::declval<const M&>().save()),
-                   decltype(std::declval<M&>().load(std::string_view{}))>> : std::true_type {};
+    M,
+    std::void_t<decltype(std::declval<M&>().reset()),
+                decltype(std::declval<M&>().add(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
+                                                std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(), 0.0,
+                                                std::declval<const Eigen::Ref<const Eigen::VectorXd>&>())),
+                decltype(std::declval<const M&>().empty()), decltype(std::declval<const M&>().transition_basis_size()),
+                decltype(std::declval<const M&>().reward_basis_size()), decltype(std::declval<const M&>().save()),
+                decltype(std::declval<M&>().load(std::string_view{}))>> : std::true_type {};
 }  // namespace detail
 
 /// True when M provides the batched predict() of a rollout model.
@@ -69,6 +70,6 @@ inline constexpr bool is_rollout_model_v = detail::has_rollout_predict<M>::value
 
 /// True when M is a rollout model that can also be fitted, counted and saved.
 template <class M>
-inline constexpr bool is_fittable_model_v = is_rollout_model_v<M> && detail::has_fit_members<M>::value;
+inline constexpr bool is_fittable_model_v = is_rollout_model_v<M>&& detail::has_fit_members<M>::value;
 
 }  // namespace pggpm::rl

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // GPRolloutModel: the paper's model M, a transition GP and a reward GP
 // (gp::DynamicsModel), as the fittable rollout model of concepts.hpp: what
@@ -70,16 +71,16 @@ class GPRolloutModel {
                Eigen::Ref<Eigen::MatrixXd> next, Eigen::Ref<Eigen::RowVectorXd> next_var,
                Eigen::Ref<Eigen::RowVectorXd> reward, Eigen::Ref<Eigen::RowVectorXd> reward_var) {
     const Eigen::Index n = obs.cols();
-    PGGPM_ENSURE(n <= mean_.cols(), "GPRolloutModel::predict: batch of %lld, at most %lld",
-                 static_cast<long long>(n), static_cast<long long>(mean_.cols()));
+    PGGPM_ENSURE(n <= mean_.cols(), "GPRolloutModel::predict: batch of %lld, at most %lld", static_cast<long long>(n),
+                 static_cast<long long>(mean_.cols()));
     PGGPM_ENSURE(obs.rows() == S && act.rows() == A && act.cols() == n,
                  "GPRolloutModel::predict: observations %lldx%lld, actions %lldx%lld (expected %d and %d rows)",
                  static_cast<long long>(obs.rows()), static_cast<long long>(n), static_cast<long long>(act.rows()),
                  static_cast<long long>(act.cols()), S, A);
     states_.leftCols(n) = obs;  // fixed-row copies: DynamicsModel takes S×n / A×n batches
     actions_.leftCols(n) = act;
-    gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n),
-                   reward_.head(n), reward_variance_.head(n));
+    gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n), reward_.head(n),
+                reward_variance_.head(n));
     next = mean_.leftCols(n);
     if (next_var.size() > 0) next_var = variance_.leftCols(n).colwise().maxCoeff();
     if (reward.size() > 0) reward = reward_.head(n).transpose();

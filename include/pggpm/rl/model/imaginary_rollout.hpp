@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 #pragma once
 // Imaginary rollouts (paper Algorithm 2, lines 13–15; docs/spec.md §5.2): from a
 // batch of real start observations, act with the current actor plus exploration noise,
