@@ -41,6 +41,9 @@ add_test(NAME consumer.find_package
     --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_BINARY_DIR}/consumer/find_package
     ${_consumer_generator_args}
     --build-options -DCMAKE_PREFIX_PATH=${_consumer_prefix} -DPGGPM_CONSUMER_MODE=find_package
+                    # The installed box2d_envs archive carries this build's instrumentation
+                    # (the asan preset): the consumer links the same sanitizer runtimes.
+                    "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DPGGPM_CONSUMER_BOX2D=${PGGPM_BUILD_BOX2D}
     --test-command pggpm_consumer)
 set_tests_properties(consumer.find_package PROPERTIES FIXTURES_REQUIRED pggpm_installed)
