@@ -16,8 +16,9 @@ using Vd = Eigen::VectorXd;
 using test::central_differences;
 using test::relative_error;
 
-DDPGConfig small_config() {
+DDPGConfig small_config(bool normalized_critic_actions = true) {
   DDPGConfig c;
+  c.normalized_critic_actions = normalized_critic_actions;
   c.actor_hidden = {8, 6};
   c.critic_hidden = {7, 5};
   c.batch_size = 6;
@@ -44,9 +45,10 @@ ReplayBatch<double> random_batch(Pcg64& rng, int s, int a, int n, double low, do
 struct Fixture {
   Pcg64 rng{42};
   Vd low = Vd::Constant(2, -2.0), high = (Vd(2) << 2.0, 0.5).finished();
-  DDPG<double> agent{3, low, high, small_config(), rng};
-  ReplayBatch<double> batch = random_batch(rng, 3, 2, 6, -2, 0.5);
-  Fixture() {
+  DDPG<double> agent;
+  ReplayBatch<double> batch;
+  explicit Fixture(bool normalized_critic_actions = true)
+      : agent(3, low, high, small_config(normalized_critic_actions), rng), batch(random_batch(rng, 3, 2, 6, -2, 0.5)) {
     // Targets different from the online networks.
     Pcg64 r2(7);
     for (Eigen::Index i = 0; i < agent.target_actor().parameter_count(); ++i)
@@ -83,9 +85,17 @@ Vd policy(const DDPG<double>& agent, const nn::MLP<double>& actor, const Vd& s) 
   }
   return a;
 }
-double q_value(const nn::MLP<double>& critic, const Vd& s, const Vd& a) {
+// The critic's action input: the action mapped to [−1, 1] or as it is (the config's choice).
+double q_value(const DDPG<double>& agent, const nn::MLP<double>& critic, const Vd& s, const Vd& a) {
+  Vd u = a;
+  if (agent.config().normalized_critic_actions)
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      const double c = (agent.action_high()[i] + agent.action_low()[i]) / 2;
+      const double h = (agent.action_high()[i] - agent.action_low()[i]) / 2;
+      u[i] = (a[i] - c) / h;
+    }
   Vd x(s.size() + a.size());
-  x << s, a;
+  x << s, u;
   return mlp_forward(critic, x);
 }
 double reference_critic_loss(const DDPG<double>& agent, const ReplayBatch<double>& b) {
@@ -93,8 +103,8 @@ double reference_critic_loss(const DDPG<double>& agent, const ReplayBatch<double
   for (Eigen::Index j = 0; j < b.size(); ++j) {
     const Vd s2 = b.next_observations.col(j);
     const double y = b.rewards[j] + agent.config().gamma * (1 - b.terminated[j]) *
-                                        q_value(agent.target_critic(), s2, policy(agent, agent.target_actor(), s2));
-    const double q = q_value(agent.critic(), b.observations.col(j), b.actions.col(j));
+                                        q_value(agent, agent.target_critic(), s2, policy(agent, agent.target_actor(), s2));
+    const double q = q_value(agent, agent.critic(), b.observations.col(j), b.actions.col(j));
     loss += (q - y) * (q - y);
   }
   return loss / static_cast<double>(b.size());
@@ -103,7 +113,7 @@ double reference_actor_loss(const DDPG<double>& agent, const Md& obs) {
   double total = 0;
   for (Eigen::Index j = 0; j < obs.cols(); ++j) {
     const Vd s = obs.col(j);
-    total += q_value(agent.critic(), s, policy(agent, agent.actor(), s));
+    total += q_value(agent, agent.critic(), s, policy(agent, agent.actor(), s));
   }
   return -total / static_cast<double>(obs.cols());
 }
@@ -114,7 +124,7 @@ TEST(DDPG, TargetsGateOnTerminatedOnly) {
   f.agent.compute_targets(f.batch, y);
   for (Eigen::Index j = 0; j < f.batch.size(); ++j) {
     const Vd s2 = f.batch.next_observations.col(j);
-    const double bootstrap = q_value(f.agent.target_critic(), s2, policy(f.agent, f.agent.target_actor(), s2));
+    const double bootstrap = q_value(f.agent, f.agent.target_critic(), s2, policy(f.agent, f.agent.target_actor(), s2));
     const double expected = f.batch.terminated[j] > 0 ? f.batch.rewards[j] : f.batch.rewards[j] + 0.9 * bootstrap;
     EXPECT_NEAR(y[j], expected, 1e-12) << j;
     if (f.batch.terminated[j] > 0) {
@@ -152,7 +162,11 @@ TEST(DDPGGradient, CriticActionGradient) {
   for (int j = 0; j < n; ++j) {
     Vd a = f.batch.actions.col(j);
     const Vd s = f.batch.observations.col(j);
-    numeric.segment(2 * j, 2) = central_differences(a, [&] { return q_value(critic, s, a); });
+    numeric.segment(2 * j, 2) = central_differences(a, [&] {
+      Vd x(5);
+      x << s, a;
+      return mlp_forward(critic, x);
+    });
   }
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
   EXPECT_TRUE((critic.gradient().array() == 0).all()) << "the actor path must not touch the critic's gradient";
@@ -168,6 +182,25 @@ TEST(DDPGGradient, ActorObjective) {
                                          [&] { return reference_actor_loss(f.agent, f.batch.observations); });
   EXPECT_LT(relative_error(analytic, numeric), 1e-6);
   EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
+}
+
+TEST(DDPGGradient, EnvironmentUnitCriticInput) {
+  // normalized_critic_actions = false: the critic sees the actions as they are.
+  Fixture f(false);
+  EXPECT_NEAR(f.agent.critic_loss_and_gradient(f.batch), reference_critic_loss(f.agent, f.batch), 1e-12);
+  const Vd critic_analytic = f.agent.critic().gradient();
+  const Vd critic_numeric =
+      central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, f.batch); });
+  EXPECT_LT(relative_error(critic_analytic, critic_numeric), 1e-6);
+  const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
+  EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
+  const Vd analytic = f.agent.actor().gradient();
+  const Vd numeric = central_differences(f.agent.actor().parameters(),
+                                         [&] { return reference_actor_loss(f.agent, f.batch.observations); });
+  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+  // The two inputs are different critics of the same weights.
+  Fixture g(true);
+  EXPECT_GT(std::abs(g.agent.critic_loss_and_gradient(g.batch) - f.agent.critic_loss_and_gradient(f.batch)), 1e-6);
 }
 
 // Independent transcription of Adam (PyTorch's arithmetic) for one step.
@@ -248,16 +281,28 @@ TEST(DDPG, ActRespectsBoundsAndMatchesReference) {
   EXPECT_DOUBLE_EQ(a[1], 0.5);
 }
 
-TEST(DDPG, InitialisationFollowsTheDDPGPaper) {
+TEST(DDPG, InitialisationIsPyTorchsByDefaultAndTheDDPGPapersOnRequest) {
   Pcg64 rng(1);
   DDPG<float> agent(3, Vd::Constant(1, -2), Vd::Constant(1, 2), DDPGConfig{}, rng);
   EXPECT_EQ(agent.actor().shape().sizes, (std::vector<int>{3, 400, 300, 1}));
   EXPECT_EQ(agent.critic().shape().sizes, (std::vector<int>{4, 400, 300, 1}));
-  EXPECT_LE(agent.actor().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
-  EXPECT_LE(agent.critic().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
+  // Fan-in uniform everywhere (nn.Linear's default): the last layers' bound is 1/√300.
+  const float bound = 1 / std::sqrt(300.0f);
+  for (const auto* net : {&agent.actor(), &agent.critic()}) {
+    EXPECT_LE(net->weight(2).cwiseAbs().maxCoeff(), bound);
+    EXPECT_GT(net->weight(2).cwiseAbs().maxCoeff(), 0.9f * bound);
+    EXPECT_LE(net->weight(0).cwiseAbs().maxCoeff(), 1 / std::sqrt(static_cast<float>(net->input_dim())));
+  }
   EXPECT_EQ(agent.target_actor().parameters(), agent.actor().parameters());
   EXPECT_EQ(agent.target_critic().parameters(), agent.critic().parameters());
   EXPECT_NE(agent.actor().weight(0), agent.critic().weight(0).leftCols(3)) << "actor and critic draw separately";
+  DDPGConfig paper;
+  paper.final_layer_init = 3e-3;
+  Pcg64 rng2(1);
+  DDPG<float> ddpg_paper(3, Vd::Constant(1, -2), Vd::Constant(1, 2), paper, rng2);
+  EXPECT_LE(ddpg_paper.actor().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
+  EXPECT_LE(ddpg_paper.critic().weight(2).cwiseAbs().maxCoeff(), 3e-3f);
+  EXPECT_EQ(ddpg_paper.actor().weight(0), agent.actor().weight(0)) << "only the last layer differs";
 }
 
 TEST(DDPG, SaveLoadRoundTripsBitForBit) {

@@ -3,9 +3,12 @@
 // Deep Deterministic Policy Gradient (Lillicrap et al. 2015; docs/spec.md §6).
 //
 //   actor    π(s) = c + h ⊙ tanh(MLP_π(s)),  c = (high+low)/2, h = (high−low)/2
-//   critic   Q(s, a) = MLP_Q([s; a])         (state and action concatenated at the input,
+//   critic   Q(s, a) = MLP_Q([s; u(a)])      (state and action concatenated at the input,
 //                                             as in TD3, cleanrl and stable-baselines3; the
 //                                             DDPG paper fed a into the second layer)
+//            u(a) = (a − c) ⊘ h, the action in the actor's [−1, 1] (stable-baselines3's
+//            replay stores and its critic sees these), or u(a) = a with
+//            normalized_critic_actions = false (the environment's units, as cleanrl)
 //   target   y_i = r_i + γ (1 − terminated_i) Q'(s'_i, π'(s'_i))
 //            (a time-limit truncation is not a termination and never reaches here)
 //   critic   L_Q = (1/N) Σ (Q(s_i, a_i) − y_i)²
@@ -56,7 +59,12 @@ struct DDPGConfig {
   double max_grad_norm = 0.0;  ///< off, as in SB3's DDPG and cleanrl.
   /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
   int batch_size = 256;
-  double final_layer_init = 3e-3;  ///< DDPG paper; ≤ 0: PyTorch's fan-in default.
+  /// Last layer's U(−b, b) bound; ≤ 0: fan-in uniform there too, PyTorch's nn.Linear
+  /// default and so stable-baselines3's (the DDPG paper: 3e-3; docs/measurements.md §1).
+  double final_layer_init = 0.0;
+  /// The critic sees actions in the actor's [−1, 1] (stable-baselines3); false: in the
+  /// environment's units (cleanrl, the DDPG paper). docs/measurements.md §1.
+  bool normalized_critic_actions = true;
 
   void validate() const {
     for (int h : actor_hidden) PGGPM_ENSURE(h >= 1, "DDPGConfig.actor_hidden sizes must be positive (got %d)", h);
@@ -235,7 +243,8 @@ class DDPG {
     auto input = critic_input_.leftCols(n);
     const auto next_action = target_actor_.forward(batch.next_observations);
     input.topRows(observation_dim_) = batch.next_observations;
-    input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * next_action).colwise() + action_center_;
+    if (config_.normalized_critic_actions) input.bottomRows(action_dim_) = next_action;
+    else input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * next_action).colwise() + action_center_;
     const auto q_next = target_critic_.forward(input);
     const Scalar gamma = static_cast<Scalar>(config_.gamma);
     targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array();
@@ -249,7 +258,10 @@ class DDPG {
     compute_targets(batch, y);
     auto input = critic_input_.leftCols(n);
     input.topRows(observation_dim_) = batch.observations;
-    input.bottomRows(action_dim_) = batch.actions;
+    if (config_.normalized_critic_actions)
+      input.bottomRows(action_dim_) = action_scale_.cwiseInverse().asDiagonal() *
+                                      (batch.actions.colwise() - action_center_);
+    else input.bottomRows(action_dim_) = batch.actions;
     const auto q = critic_.forward(input);
     auto dloss_dq = dloss_dq_.leftCols(n);
     dloss_dq = q.row(0) - y;
@@ -271,16 +283,19 @@ class DDPG {
     const auto tanh_out = actor_.forward(observations);
     auto input = critic_input_.leftCols(n);
     input.topRows(observation_dim_) = observations;
-    input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * tanh_out).colwise() + action_center_;
+    if (config_.normalized_critic_actions) input.bottomRows(action_dim_) = tanh_out;
+    else input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * tanh_out).colwise() + action_center_;
     const auto q = critic_.forward(input);
     const double loss = -static_cast<double>(q.sum()) / static_cast<double>(n);
     auto dloss_dq = dloss_dq_.leftCols(n);
     dloss_dq.setConstant(Scalar(-1) / static_cast<Scalar>(n));
     auto dq_dinput = dq_dinput_.leftCols(n);
     critic_.backward(dloss_dq, dq_dinput, false);
-    // ∂L/∂(tanh output) = ∂L/∂a ⊙ h; the actor's backward applies tanh'.
+    // ∂L/∂(tanh output) = ∂L/∂u (normalized actions) or ∂L/∂a ⊙ h; the actor's backward
+    // applies tanh'.
     auto dloss_daction = dloss_daction_.leftCols(n);
-    dloss_daction = action_scale_.asDiagonal() * dq_dinput.bottomRows(action_dim_);
+    if (config_.normalized_critic_actions) dloss_daction = dq_dinput.bottomRows(action_dim_);
+    else dloss_daction = action_scale_.asDiagonal() * dq_dinput.bottomRows(action_dim_);
     actor_.zero_gradient();
     actor_.backward(dloss_daction);
     return loss;
