@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 """Learning curves from train_pendulum's tidy CSV (one row per algorithm, seed, episode).
 
-Draws the evaluation return against the episode: per algorithm the median over seeds
+Draws the evaluation return against the episode: per algorithm (pggpm, ddpg, and ddpg_r<N>,
+DDPG at PGGPM's N updates per real step) the median over seeds
 and the interquartile band (25th-75th percentile), with the "good control" threshold as
 a dashed line. Writes PNG and SVG. Several CSVs (e.g. the per-run files of a sweep) are
 concatenated first; a repeated (algorithm, seed, episode) row is an error. With
@@ -77,6 +78,13 @@ def summary(rows, threshold):
     return out
 
 
+def label(algo):
+    """train_pendulum's algorithm names, spelled out: ddpg_r<N> is DDPG at N updates per real step."""
+    if algo.startswith("ddpg_r") and algo[6:].isdigit():
+        return f"DDPG, {algo[6:]} updates per real step ({algo})"
+    return {"pggpm": "PGGPM", "ddpg": "DDPG, 1 update per real step (ddpg)"}.get(algo, algo)
+
+
 def plot(rows, threshold, out, title):
     import matplotlib
     matplotlib.use("Agg")
@@ -96,7 +104,7 @@ def plot(rows, threshold, out, title):
         lo = np.array([np.percentile(values[i], 25) for i in keep])
         hi = np.array([np.percentile(values[i], 75) for i in keep])
         seeds = len({s for e in by[algo] for s in by[algo][e]})
-        (line,) = ax.plot(x, med, label=f"{algo} (median of {seeds} seeds)")
+        (line,) = ax.plot(x, med, label=f"{label(algo)}, median of {seeds} seeds")
         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.25, linewidth=0)
     ax.axhline(threshold, color="k", linestyle="--", linewidth=1, label=f"threshold {threshold:g}")
     ax.set_xlabel("episode (200 real steps each)")

@@ -6,7 +6,10 @@
 //   - over seeds: median and interquartile range (25th/75th percentiles, numpy's default
 //     linear interpolation) of episodes and wall seconds to the threshold, where a seed that
 //     never reached it counts as +∞ (so the median is ∞ when fewer than half reached it);
-//     mean, median and population std of the final evaluation mean.
+//     mean, median and population std of the final evaluation mean;
+//   - the same for the return from the hanging start (EpisodeRow::eval_hanging): episodes
+//     until it reaches the threshold, and its final value;
+//   - agent updates per real step over the whole run (the update ratio), mean over seeds.
 // Written as JSON (∞ as the string "inf") and formatted as a plain-text table.
 
 #include <algorithm>
@@ -40,12 +43,24 @@ inline double percentile(std::vector<double> values, double q) {
   return values[lo] + frac * (values[hi] - values[lo]);
 }
 
+/// Mean and population standard deviation (numpy's np.std) of a non-empty list.
+inline void mean_and_std(const std::vector<double>& values, double& mean, double& stddev) {
+  double sum = 0, sq = 0;
+  for (double v : values) sum += v;
+  mean = sum / static_cast<double>(values.size());
+  for (double v : values) sq += (v - mean) * (v - mean);
+  stddev = std::sqrt(sq / static_cast<double>(values.size()));
+}
+
 struct SeedSummary {
   std::uint64_t seed = 0;
   std::optional<std::uint64_t> episodes_to_threshold;  ///< none: never reached
   std::optional<std::uint64_t> steps_to_threshold;
   std::optional<double> wall_seconds_to_threshold;
   double final_eval_mean = std::numeric_limits<double>::quiet_NaN();
+  std::optional<std::uint64_t> hanging_episodes_to_threshold;  ///< none: never reached
+  double final_hanging = std::numeric_limits<double>::quiet_NaN();
+  double updates_per_step = std::numeric_limits<double>::quiet_NaN();  ///< updates / real steps at the end
   std::uint64_t episodes = 0;
   double wall_seconds = 0;  ///< of the whole run
 };
@@ -57,6 +72,10 @@ struct AlgorithmSummary {
   double median_episodes = NAN, q25_episodes = NAN, q75_episodes = NAN;
   double median_wall_seconds = NAN, q25_wall_seconds = NAN, q75_wall_seconds = NAN;
   double final_eval_mean = NAN, final_eval_median = NAN, final_eval_std = NAN;
+  std::size_t hanging_reached = 0;
+  double median_hanging_episodes = NAN;
+  double final_hanging_mean = NAN, final_hanging_std = NAN;
+  double updates_per_step = NAN;  ///< mean over seeds
 };
 
 struct Summary {
@@ -77,8 +96,12 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
       s.steps_to_threshold = r.env_steps;
       s.wall_seconds_to_threshold = r.wall_seconds;
     }
+    if (!s.hanging_episodes_to_threshold && !std::isnan(r.eval_hanging) && r.eval_hanging >= threshold)
+      s.hanging_episodes_to_threshold = r.episode;
     // Rows are sorted by episode: the last one is final.
     s.final_eval_mean = r.eval_mean;
+    s.final_hanging = r.eval_hanging;
+    s.updates_per_step = r.env_steps > 0 ? static_cast<double>(r.updates) / static_cast<double>(r.env_steps) : NAN;
     s.episodes = r.episode;
     s.wall_seconds = r.wall_seconds;
   }
@@ -86,13 +109,24 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
   for (auto& [name, seeds] : by) {
     AlgorithmSummary a;
     a.algorithm = name;
-    std::vector<double> eps, secs, finals;
+    std::vector<double> eps, secs, finals, hanging_eps, hanging_finals, ratios;
     for (auto& [seed, s] : seeds) {
       a.seeds.push_back(s);
       if (s.episodes_to_threshold) ++a.reached;
+      if (s.hanging_episodes_to_threshold) ++a.hanging_reached;
       eps.push_back(s.episodes_to_threshold ? static_cast<double>(*s.episodes_to_threshold) : inf);
       secs.push_back(s.wall_seconds_to_threshold ? *s.wall_seconds_to_threshold : inf);
+      hanging_eps.push_back(s.hanging_episodes_to_threshold ? static_cast<double>(*s.hanging_episodes_to_threshold)
+                                                            : inf);
       if (!std::isnan(s.final_eval_mean)) finals.push_back(s.final_eval_mean);
+      if (!std::isnan(s.final_hanging)) hanging_finals.push_back(s.final_hanging);
+      if (!std::isnan(s.updates_per_step)) ratios.push_back(s.updates_per_step);
+    }
+    a.median_hanging_episodes = percentile(hanging_eps, 50);
+    if (!hanging_finals.empty()) mean_and_std(hanging_finals, a.final_hanging_mean, a.final_hanging_std);
+    if (!ratios.empty()) {
+      double unused = 0;
+      mean_and_std(ratios, a.updates_per_step, unused);
     }
     a.median_episodes = percentile(eps, 50);
     a.q25_episodes = percentile(eps, 25);
@@ -101,16 +135,27 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
     a.q25_wall_seconds = percentile(secs, 25);
     a.q75_wall_seconds = percentile(secs, 75);
     if (!finals.empty()) {
-      double sum = 0, sq = 0;
-      for (double f : finals) sum += f;
-      a.final_eval_mean = sum / static_cast<double>(finals.size());
-      for (double f : finals) sq += (f - a.final_eval_mean) * (f - a.final_eval_mean);
-      a.final_eval_std = std::sqrt(sq / static_cast<double>(finals.size()));
+      mean_and_std(finals, a.final_eval_mean, a.final_eval_std);
       a.final_eval_median = percentile(finals, 50);
     }
     out.algorithms.push_back(std::move(a));
   }
   return out;
+}
+
+/// The summary of `algorithm`, or null.
+inline const AlgorithmSummary* find_algorithm(const Summary& s, const std::string& algorithm) {
+  for (const AlgorithmSummary& a : s.algorithms)
+    if (a.algorithm == algorithm) return &a;
+  return nullptr;
+}
+
+/// Median episodes to the threshold of `a` over that of `b` (NaN if either is missing;
+/// ∞ / ∞ is NaN, a finite over ∞ is 0).
+inline double median_episodes_ratio(const Summary& s, const std::string& a, const std::string& b) {
+  const AlgorithmSummary *x = find_algorithm(s, a), *y = find_algorithm(s, b);
+  if (!x || !y) return NAN;
+  return x->median_episodes / y->median_episodes;
 }
 
 inline nlohmann::json summary_json(const Summary& s) {
@@ -132,6 +177,11 @@ inline nlohmann::json summary_json(const Summary& s) {
     ja["final_eval_mean"] = {{"mean", json_number(a.final_eval_mean)},
                              {"median", json_number(a.final_eval_median)},
                              {"std", json_number(a.final_eval_std)}};
+    ja["hanging_start"] = {{"reached", a.hanging_reached},
+                           {"median_episodes_to_threshold", json_number(a.median_hanging_episodes)},
+                           {"final_mean", json_number(a.final_hanging_mean)},
+                           {"final_std", json_number(a.final_hanging_std)}};
+    ja["updates_per_real_step"] = json_number(a.updates_per_step);
     json per = json::array();
     for (const SeedSummary& sd : a.seeds) {
       json js;
@@ -141,6 +191,9 @@ inline nlohmann::json summary_json(const Summary& s) {
       js["wall_seconds_to_threshold"] =
           sd.wall_seconds_to_threshold ? json_number(*sd.wall_seconds_to_threshold) : json(nullptr);
       js["final_eval_mean"] = json_number(sd.final_eval_mean);
+      js["hanging_episodes_to_threshold"] =
+          sd.hanging_episodes_to_threshold ? json(*sd.hanging_episodes_to_threshold) : json(nullptr);
+      js["final_hanging"] = json_number(sd.final_hanging);
       js["episodes"] = sd.episodes;
       js["wall_seconds"] = json_number(sd.wall_seconds);
       per.push_back(js);
@@ -165,9 +218,9 @@ inline std::string fmt(double v, const char* f = "%.1f") {
 inline std::string summary_table(const Summary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-10s %6s %8s  %-22s %-24s %s\n", "algorithm", "seeds", "reached",
-                ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(), "wall s to threshold [IQR]",
-                "final eval mean ± std");
+  std::snprintf(line, sizeof(line), "%-10s %8s %6s %8s  %-22s %-24s %-22s %s\n", "algorithm", "upd/step", "seeds",
+                "reached", ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(),
+                "wall s to threshold [IQR]", "final eval mean ± std", "hanging start: final ± std");
   out += line;
   for (const AlgorithmSummary& a : s.algorithms) {
     const std::string eps =
@@ -175,8 +228,10 @@ inline std::string summary_table(const Summary& s) {
     const std::string secs = detail::fmt(a.median_wall_seconds) + " [" + detail::fmt(a.q25_wall_seconds) + ", " +
                              detail::fmt(a.q75_wall_seconds) + "]";
     const std::string fin = detail::fmt(a.final_eval_mean) + " ± " + detail::fmt(a.final_eval_std);
-    std::snprintf(line, sizeof(line), "%-10s %6zu %8zu  %-22s %-24s %s\n", a.algorithm.c_str(), a.seeds.size(),
-                  a.reached, eps.c_str(), secs.c_str(), fin.c_str());
+    const std::string hanging = detail::fmt(a.final_hanging_mean) + " ± " + detail::fmt(a.final_hanging_std);
+    std::snprintf(line, sizeof(line), "%-10s %8s %6zu %8zu  %-22s %-24s %-22s %s\n", a.algorithm.c_str(),
+                  detail::fmt(a.updates_per_step, "%.2f").c_str(), a.seeds.size(), a.reached, eps.c_str(),
+                  secs.c_str(), fin.c_str(), hanging.c_str());
     out += line;
   }
   return out;

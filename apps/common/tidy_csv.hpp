@@ -26,7 +26,7 @@ namespace pggpm::apps {
 /// One row of the tidy CSV. NaN where a value does not apply (losses before learning,
 /// model errors without a model).
 struct EpisodeRow {
-  std::string algorithm;  ///< "pggpm" or "ddpg" (no commas or quotes)
+  std::string algorithm;  ///< "pggpm", "ddpg", "ddpg_r10", ... (no commas or quotes)
   std::uint64_t seed = 0;
   std::uint64_t episode = 0;            ///< 1-based
   std::uint64_t env_steps = 0;          ///< cumulative real steps
@@ -36,6 +36,8 @@ struct EpisodeRow {
   double train_return = std::numeric_limits<double>::quiet_NaN();
   double eval_mean = std::numeric_limits<double>::quiet_NaN();
   double eval_std = std::numeric_limits<double>::quiet_NaN();
+  /// Return of the deterministic policy from the hanging start (θ = π, θ̇ = 0).
+  double eval_hanging = std::numeric_limits<double>::quiet_NaN();
   double critic_loss = std::numeric_limits<double>::quiet_NaN();
   double actor_loss = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t updates = 0;                                                ///< cumulative agent updates
@@ -51,7 +53,8 @@ inline const std::vector<std::string>& tidy_csv_columns() {
                                                    "imaginary_samples", "transition_basis",
                                                    "reward_basis",      "train_return",
                                                    "eval_mean",         "eval_std",
-                                                   "critic_loss",       "actor_loss",
+                                                   "eval_hanging",      "critic_loss",
+                                                   "actor_loss",
                                                    "updates",           "model_observation_mse",
                                                    "model_reward_mse",  "wall_seconds"};
   return columns;
@@ -83,6 +86,7 @@ inline std::string format_row(const EpisodeRow& r) {
   d(r.train_return);
   d(r.eval_mean);
   d(r.eval_std);
+  d(r.eval_hanging);
   d(r.critic_loss);
   d(r.actor_loss);
   u(r.updates);
@@ -162,12 +166,13 @@ inline EpisodeRow parse_row(const std::string& line) {
   r.train_return = detail::parse_number(f[7], "train_return");
   r.eval_mean = detail::parse_number(f[8], "eval_mean");
   r.eval_std = detail::parse_number(f[9], "eval_std");
-  r.critic_loss = detail::parse_number(f[10], "critic_loss");
-  r.actor_loss = detail::parse_number(f[11], "actor_loss");
-  r.updates = detail::parse_unsigned(f[12], "updates");
-  r.model_observation_mse = detail::parse_number(f[13], "model_observation_mse");
-  r.model_reward_mse = detail::parse_number(f[14], "model_reward_mse");
-  r.wall_seconds = detail::parse_number(f[15], "wall_seconds");
+  r.eval_hanging = detail::parse_number(f[10], "eval_hanging");
+  r.critic_loss = detail::parse_number(f[11], "critic_loss");
+  r.actor_loss = detail::parse_number(f[12], "actor_loss");
+  r.updates = detail::parse_unsigned(f[13], "updates");
+  r.model_observation_mse = detail::parse_number(f[14], "model_observation_mse");
+  r.model_reward_mse = detail::parse_number(f[15], "model_reward_mse");
+  r.wall_seconds = detail::parse_number(f[16], "wall_seconds");
   return r;
 }
 

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // train_pendulum: the paper's Fig. 3 comparison — PGGPM (Algorithm 2) against plain DDPG
-// (the same rl::TrainingLoop with the model off) on Pendulum-v1, over several seeds.
+// (the same rl::TrainingLoop with the model off) and against DDPG given PGGPM's update
+// ratio (ddpg_r<N>: model_updates_per_step updates per real step, everything else the
+// same) on Pendulum-v1, over several seeds. After every episode each run is evaluated
+// from the 20 random starts and from the hanging start (θ = π, θ̇ = 0).
 //
 //   train_pendulum                                   # the default comparison (README)
 //   train_pendulum --algo pggpm --seeds 0-9 --episodes 30 --jobs 2 --out out/pendulum
@@ -24,7 +27,8 @@
 //   episodes.csv   the finished runs' tidy CSV, one row per (algorithm, seed, episode)
 //                  (apps/common/tidy_csv.hpp)
 //   summary.json   per algorithm: episodes (and wall seconds) until the evaluation mean
-//                  first reaches --threshold, median and IQR over seeds, final evaluation
+//                  first reaches --threshold, median and IQR over seeds, final evaluation,
+//                  the hanging start's figures, updates per real step; PGGPM's ratios
 // then prints the summary table and draws the learning curves with
 // tools/plot_learning_curves.py through the project's .venv (or says how to).
 // Exit codes: 0 all runs finished; 2 bad flags or configuration; 3 some runs failed
@@ -47,6 +51,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -90,15 +95,20 @@ namespace gp = pggpm::gp;
 struct RunSpec {
   rl::Algorithm algorithm;
   std::uint64_t seed;
+  /// DDPG at PGGPM's update ratio: this many updates per real step (0: the
+  /// configuration's updates_per_step).
+  int matched_updates = 0;
 };
 
-std::string run_name(const RunSpec& r) {
-  return std::string(rl::algorithm_name(r.algorithm)) + "/seed " + std::to_string(r.seed);
+/// The run's algorithm label in the CSV, the summary and file names: "pggpm", "ddpg", or
+/// "ddpg_r<N>" for DDPG given N = model_updates_per_step updates per real step.
+std::string algorithm_label(const RunSpec& r) {
+  if (r.matched_updates > 0) return "ddpg_r" + std::to_string(r.matched_updates);
+  return rl::algorithm_name(r.algorithm);
 }
+std::string run_name(const RunSpec& r) { return algorithm_label(r) + "/seed " + std::to_string(r.seed); }
 /// "<algo>-seed<N>": the run's file stem in policies/, runs/ and checkpoints/.
-std::string run_stem(const RunSpec& r) {
-  return std::string(rl::algorithm_name(r.algorithm)) + "-seed" + std::to_string(r.seed);
-}
+std::string run_stem(const RunSpec& r) { return algorithm_label(r) + "-seed" + std::to_string(r.seed); }
 
 /// The files of a run directory (see the top of this file).
 const pggpm::apps::OutputLayout& output_layout() {
@@ -168,7 +178,7 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
       throw std::runtime_error("'" + path + "' has " + std::to_string(rows.size()) + " complete rows, the checkpoint " +
                                std::to_string(episodes));
     EpisodeRow r = pggpm::apps::parse_row(text.substr(at, end - at));
-    if (r.algorithm != rl::algorithm_name(spec.algorithm) || r.seed != spec.seed || r.episode != rows.size() + 1)
+    if (r.algorithm != algorithm_label(spec) || r.seed != spec.seed || r.episode != rows.size() + 1)
       throw std::runtime_error("'" + path + "': row " + std::to_string(rows.size() + 1) + " is not " + run_name(spec) +
                                " episode " + std::to_string(rows.size() + 1));
     rows.push_back(std::move(r));
@@ -177,9 +187,27 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
   return rows;
 }
 
-EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double wall_seconds) {
+/// Return of the deterministic policy from the hanging start θ = π, θ̇ = 0 (PILCO's and
+/// Black-DROPS's protocol), one 200-step episode.
+double hanging_return(rl::DDPG<float>& agent) {
+  Pendulum env;
+  env.set_state(Pendulum::kDefaultThetaBound, 0.0);
+  Pendulum::Observation s = env.observation();
+  Pendulum::Action a;
+  double total = 0;
+  for (;;) {
+    agent.act(s, a);
+    const auto step = env.step(a);
+    total += step.reward;
+    s = step.observation;
+    if (step.terminated || step.truncated) return total;
+  }
+}
+
+EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double eval_hanging, double wall_seconds) {
   EpisodeRow row;
-  row.algorithm = rl::algorithm_name(spec.algorithm);
+  row.algorithm = algorithm_label(spec);
+  row.eval_hanging = eval_hanging;
   row.seed = spec.seed;
   row.episode = r.episode;
   row.env_steps = r.env_steps;
@@ -217,6 +245,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   }
   rl::LoopConfig config = s.loop;
   config.algorithm = spec.algorithm;
+  if (spec.matched_updates > 0) config.training.updates_per_step = spec.matched_updates;
   rl::TrainingLoop<Pendulum> loop(Pendulum(), Pendulum(), config, spec.seed);
   double elapsed_before = 0;
   if (c.resume && pggpm::apps::path_exists(ckpt)) {
@@ -255,7 +284,9 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
       return result;
     }
     const rl::EpisodeRecord r = loop.run_episode();
-    const EpisodeRow row = make_row(spec, r, elapsed());
+    const double hanging =
+        s.loop.training.eval_episodes > 0 ? hanging_return(loop.agent()) : std::numeric_limits<double>::quiet_NaN();
+    const EpisodeRow row = make_row(spec, r, hanging, elapsed());
     out.append(pggpm::apps::format_row(row));
     result.rows.push_back(row);
     p.episode = r.episode;
@@ -280,10 +311,9 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   return result;
 }
 
-/// Per-seed detail and the PGGPM/DDPG ratio under the summary table.
-std::string summary_details(const pggpm::apps::Summary& summary) {
+/// Per-seed detail and PGGPM's ratios to both DDPG rows under the summary table.
+std::string summary_details(const pggpm::apps::Summary& summary, const std::string& matched) {
   std::string out;
-  const pggpm::apps::AlgorithmSummary *pg = nullptr, *dd = nullptr;
   for (const auto& a : summary.algorithms) {
     std::string eps, secs;
     for (const auto& sd : a.seeds) {
@@ -293,14 +323,11 @@ std::string summary_details(const pggpm::apps::Summary& summary) {
     }
     out += a.algorithm + " episodes to threshold per seed:" + eps + "\n";
     out += a.algorithm + " wall s to threshold per seed:  " + secs + "\n";
-    if (a.algorithm == "pggpm") pg = &a;
-    if (a.algorithm == "ddpg") dd = &a;
   }
-  if (pg && dd) {
-    char line[160];
-    std::snprintf(line, sizeof(line), "median episodes to threshold, pggpm / ddpg: %s\n",
-                  pggpm::apps::detail::fmt(pg->median_episodes / dd->median_episodes, "%.3f").c_str());
-    out += line;
+  for (const std::string& other : {std::string("ddpg"), matched}) {
+    const double ratio = pggpm::apps::median_episodes_ratio(summary, "pggpm", other);
+    if (!pggpm::apps::find_algorithm(summary, "pggpm") || !pggpm::apps::find_algorithm(summary, other)) continue;
+    out += "median episodes to threshold, pggpm / " + other + ": " + pggpm::apps::detail::fmt(ratio, "%.3f") + "\n";
   }
   return out;
 }
@@ -334,7 +361,7 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   constexpr double S = Pendulum::kObservationDim, A = Pendulum::kActionDim;
   constexpr double f = sizeof(float), d = sizeof(double);
   const rl::LoopConfig& c = s.loop;
-  const bool model = s.algo != "ddpg";
+  const bool model = s.algo != "ddpg" && s.algo != "ddpg_matched";
   pggpm::apps::MemoryBudget m;
   const double transition_bytes = (2 * S + A + 2) * f;  // s, a, r, s', terminated
   m.check("replay_capacity", static_cast<double>(c.training.replay_capacity), 1e9,
@@ -447,7 +474,7 @@ int train(int argc, char** argv) {
 
   CLI::App app{
       "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1: learning curves over seeds.\n"
-      "With no flags: the paper's comparison, both algorithms, seeds 0-9, 30 episodes."};
+      "With no flags: PGGPM, DDPG and DDPG at PGGPM's update ratio, seeds 0-9, 30 episodes."};
   app.set_version_flag("--version", std::string("train_pendulum (pggpm) ") + pggpm::version_string());
   app.add_option("--config", config_path, "JSON config file (keys = flag names); flags override it");
   app.add_option("--out", out, "output directory (episodes.csv, config.json, summary.json, plots)")
@@ -468,9 +495,9 @@ int train(int argc, char** argv) {
 
   std::vector<RunSpec> runs;
   try {
-    if (s.algo != "pggpm" && s.algo != "ddpg" && s.algo != "both")
-      throw std::invalid_argument("algo must be pggpm, ddpg or both (got '" + pggpm::apps::detail::excerpt(s.algo) +
-                                  "')");
+    if (s.algo != "pggpm" && s.algo != "ddpg" && s.algo != "ddpg_matched" && s.algo != "both" && s.algo != "all")
+      throw std::invalid_argument("algo must be pggpm, ddpg, ddpg_matched, both or all (got '" +
+                                  pggpm::apps::detail::excerpt(s.algo) + "')");
     if (s.episodes < 1)
       throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
     if (out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
@@ -482,9 +509,17 @@ int train(int argc, char** argv) {
     check.algorithm = rl::Algorithm::kPGGPM;
     check.validate();
     const auto seeds = pggpm::apps::parse_seeds(s.seeds, 100000);
-    for (rl::Algorithm a : {rl::Algorithm::kPGGPM, rl::Algorithm::kDDPG})
-      if (s.algo == "both" || s.algo == rl::algorithm_name(a))
-        for (std::uint64_t seed : seeds) runs.push_back({a, seed});
+    const bool pggpm = s.algo == "pggpm" || s.algo == "both" || s.algo == "all";
+    const bool ddpg = s.algo == "ddpg" || s.algo == "both" || s.algo == "all";
+    const bool matched = s.algo == "ddpg_matched" || s.algo == "all";
+    if (matched && s.loop.training.model_updates_per_step < 1)
+      throw std::invalid_argument("ddpg_matched needs model_updates_per_step >= 1 (got " +
+                                  std::to_string(s.loop.training.model_updates_per_step) + ")");
+    for (std::uint64_t seed : seeds) {
+      if (pggpm) runs.push_back({rl::Algorithm::kPGGPM, seed});
+      if (ddpg) runs.push_back({rl::Algorithm::kDDPG, seed});
+      if (matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step});
+    }
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
     check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
     gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
@@ -552,8 +587,14 @@ int train(int argc, char** argv) {
   nlohmann::json sj = pggpm::apps::summary_json(summary);
   sj["total_wall_seconds"] = total;
   sj["jobs"] = jobs;
+  const std::string matched_label = "ddpg_r" + std::to_string(s.loop.training.model_updates_per_step);
+  sj["ratios"] = {
+      {"pggpm_over_ddpg", pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", "ddpg"))},
+      {"pggpm_over_" + matched_label,
+       pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
   pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
-  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary).c_str());
+  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(),
+              summary_details(summary, matched_label).c_str());
   std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
 
   const std::string source = PGGPM_SOURCE_DIR;

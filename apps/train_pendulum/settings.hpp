@@ -20,7 +20,9 @@ namespace pggpm::apps::train_pendulum {
 
 /// What one invocation runs. Defaults = the no-flag command: the paper's comparison.
 struct Settings {
-  std::string algo = "both";
+  /// "all": PGGPM, DDPG and DDPG at PGGPM's update ratio (ddpg_matched, labelled
+  /// ddpg_r<model_updates_per_step>); "both": PGGPM and DDPG.
+  std::string algo = "all";
   /// 10 seeds, 30 episodes: the measurement, a few minutes on 2 cores with the
   /// 128-128 networks of the preset.
   std::string seeds = "0-9";
@@ -84,7 +86,9 @@ inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPCon
 /// Every configuration field, under its own name.
 inline void bind_all(ConfigBinder& b, Settings& s) {
   // The comparison.
-  b.bind("algo", s.algo, "pggpm, ddpg or both");
+  b.bind("algo", s.algo,
+         "pggpm, ddpg, ddpg_matched (DDPG at model_updates_per_step updates per real step), both (pggpm and ddpg) "
+         "or all (the three)");
   b.bind("seeds", s.seeds, "seed list: 7, 0-9, 1,3,5, 0-4,10");
   b.bind("episodes", s.episodes, "training episodes per run");
   b.bind("threshold", s.threshold, "good-control evaluation mean for the summary");
@@ -100,7 +104,10 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("actor_weight_decay", a.actor_weight_decay, "actor L2 weight decay");
   b.bind("max_grad_norm", a.max_grad_norm, "gradient-norm clip (0 = off)");
   b.bind("batch_size", a.batch_size, "minibatch size");
-  b.bind("final_layer_init", a.final_layer_init, "last-layer uniform init bound (<= 0: fan-in)");
+  b.bind("final_layer_init", a.final_layer_init,
+         "last-layer uniform init bound (<= 0: fan-in, PyTorch's default; the DDPG paper: 0.003)");
+  b.bind("normalized_critic_actions", a.normalized_critic_actions,
+         "the critic sees actions in [-1, 1] (false: in newton-metres)");
   // Training loop (rl/training_loop.hpp).
   rl::TrainingConfig& t = s.loop.training;
   b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");

@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: MIT
 # ctest driver for the train_pendulum app (cmake -P). Modes:
-#   -DMODE=run  -DEXE=... -DOUT=...   a tiny-budget comparison; checks that episodes.csv,
-#               config.json and summary.json exist, the CSV header is the tidy header and
-#               that there is one row per (algorithm, seed, episode), and that config.json
+#   -DMODE=run  -DEXE=... -DOUT=...   a tiny-budget default comparison (pggpm, ddpg and
+#               ddpg_r10, DDPG at PGGPM's ten updates per real step); checks that episodes.csv,
+#               config.json and summary.json exist, the CSV header is the tidy header,
+#               that there is one row per (algorithm, seed, episode) with each algorithm's
+#               update count and a hanging-start return, both ratios in summary.json, and that config.json
 #               is accepted back as --config (and reproduces the CSV bytes but wall_seconds,
 #               and every policies/<algo>-seed<N>.pggpm record byte for byte)
 #   -DMODE=fail -DEXE=... -DOUT=... -DARGS="a;b" -DEXPECT=text
@@ -98,7 +100,7 @@ endfunction()
 
 if(MODE STREQUAL "run")
   file(REMOVE_RECURSE "${OUT}")
-  execute_process(COMMAND "${EXE}" --algo both ${tiny} --out "${OUT}/a"
+  execute_process(COMMAND "${EXE}" ${tiny} --out "${OUT}/a"
                   RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "train_pendulum failed (${rc}):\n${stdout}\n${stderr}")
@@ -108,33 +110,60 @@ if(MODE STREQUAL "run")
       message(FATAL_ERROR "train_pendulum left no ${f} in ${OUT}/a")
     endif()
   endforeach()
-  if(NOT stdout MATCHES "algorithm +seeds +reached" OR NOT stdout MATCHES "\nddpg " OR NOT stdout MATCHES "\npggpm ")
-    message(FATAL_ERROR "no summary table with both algorithms on stdout:\n${stdout}")
+  if(NOT stdout MATCHES "algorithm +upd/step +seeds +reached" OR NOT stdout MATCHES "\nddpg " OR
+     NOT stdout MATCHES "\nddpg_r10 " OR NOT stdout MATCHES "\npggpm " OR
+     NOT stdout MATCHES "pggpm / ddpg: " OR NOT stdout MATCHES "pggpm / ddpg_r10: ")
+    message(FATAL_ERROR "no summary table with the three algorithms and both ratios on stdout:\n${stdout}")
+  endif()
+  file(READ "${OUT}/a/summary.json" sj)
+  string(JSON r1 ERROR_VARIABLE e1 GET "${sj}" ratios pggpm_over_ddpg)
+  string(JSON r2 ERROR_VARIABLE e2 GET "${sj}" ratios pggpm_over_ddpg_r10)
+  if(e1 OR e2)
+    message(FATAL_ERROR "summary.json has no ratios to both DDPG rows:\n${sj}")
   endif()
   file(STRINGS "${OUT}/a/episodes.csv" lines)
   list(LENGTH lines n)
-  if(NOT n EQUAL 9)  # header + 2 algorithms × 2 seeds × 2 episodes
-    message(FATAL_ERROR "episodes.csv has ${n} lines, expected 9")
+  if(NOT n EQUAL 13)  # header + 3 algorithms × 2 seeds × 2 episodes
+    message(FATAL_ERROR "episodes.csv has ${n} lines, expected 13")
   endif()
   list(GET lines 0 header)
-  set(expected "algorithm,seed,episode,env_steps,imaginary_samples,transition_basis,reward_basis,train_return,eval_mean,eval_std,critic_loss,actor_loss,updates,model_observation_mse,model_reward_mse,wall_seconds")
+  set(expected "algorithm,seed,episode,env_steps,imaginary_samples,transition_basis,reward_basis,train_return,eval_mean,eval_std,eval_hanging,critic_loss,actor_loss,updates,model_observation_mse,model_reward_mse,wall_seconds")
   if(NOT header STREQUAL expected)
     message(FATAL_ERROR "episodes.csv header:\n${header}\nexpected\n${expected}")
   endif()
   set(keys "")
-  foreach(i RANGE 1 8)
+  foreach(i RANGE 1 12)
     list(GET lines ${i} row)
-    string(REGEX MATCH "^([a-z]+),([0-9]+),([0-9]+),([0-9]+),([0-9]+)," m "${row}")
+    string(REPLACE "," ";" fields "${row}")
+    list(GET fields 10 hanging)
+    list(GET fields 13 updates)
+    string(REGEX MATCH "^([a-z0-9_]+),([0-9]+),([0-9]+),([0-9]+),([0-9]+)," m "${row}")
     list(APPEND keys "${CMAKE_MATCH_1}/${CMAKE_MATCH_2}/${CMAKE_MATCH_3}")
+    if(NOT hanging MATCHES "^-[0-9.e+-]+$")
+      message(FATAL_ERROR "no hanging-start return (column eval_hanging): ${row}")
+    endif()
+    # 150 learning steps per episode after 50 warm-up steps: DDPG one update each, DDPG
+    # at PGGPM's ratio ten, PGGPM one before its first model (episode 1) and ten after.
+    set(want "")
+    if(CMAKE_MATCH_1 STREQUAL "ddpg")
+      math(EXPR want "150 + 200 * (${CMAKE_MATCH_3} - 1)")
+    elseif(CMAKE_MATCH_1 STREQUAL "ddpg_r10")
+      math(EXPR want "10 * (150 + 200 * (${CMAKE_MATCH_3} - 1))")
+    elseif(CMAKE_MATCH_3 STREQUAL "2")
+      set(want 2150)
+    endif()
+    if(NOT want STREQUAL "" AND NOT updates STREQUAL want)
+      message(FATAL_ERROR "${CMAKE_MATCH_1} episode ${CMAKE_MATCH_3}: ${updates} updates, expected ${want}: ${row}")
+    endif()
     if(CMAKE_MATCH_1 STREQUAL "pggpm" AND CMAKE_MATCH_3 STREQUAL "2" AND NOT CMAKE_MATCH_5 STREQUAL "3200")
       message(FATAL_ERROR "pggpm episode 2 should have 200 x 16 imaginary samples: ${row}")
     endif()
-    if(CMAKE_MATCH_1 STREQUAL "ddpg" AND NOT CMAKE_MATCH_5 STREQUAL "0")
+    if(CMAKE_MATCH_1 MATCHES "^ddpg" AND NOT CMAKE_MATCH_5 STREQUAL "0")
       message(FATAL_ERROR "ddpg has imaginary samples: ${row}")
     endif()
   endforeach()
   string(REPLACE ";" " " keys "${keys}")
-  if(NOT keys STREQUAL "ddpg/0/1 ddpg/0/2 ddpg/3/1 ddpg/3/2 pggpm/0/1 pggpm/0/2 pggpm/3/1 pggpm/3/2")
+  if(NOT keys STREQUAL "ddpg/0/1 ddpg/0/2 ddpg/3/1 ddpg/3/2 ddpg_r10/0/1 ddpg_r10/0/2 ddpg_r10/3/1 ddpg_r10/3/2 pggpm/0/1 pggpm/0/2 pggpm/3/1 pggpm/3/2")
     message(FATAL_ERROR "episodes.csv rows: ${keys}")
   endif()
   # The resolved config reproduces the run (one job this time): same bytes but wall_seconds.
@@ -151,7 +180,7 @@ if(MODE STREQUAL "run")
     message(FATAL_ERROR "the same config and seeds gave different CSVs with --jobs 2 and --jobs 1")
   endif()
   # Each run's final actor, frozen: a pggpm policy record, the same bytes on the rerun.
-  foreach(run pggpm-seed0 pggpm-seed3 ddpg-seed0 ddpg-seed3)
+  foreach(run pggpm-seed0 pggpm-seed3 ddpg-seed0 ddpg-seed3 ddpg_r10-seed0 ddpg_r10-seed3)
     foreach(dir a b)
       if(NOT EXISTS "${OUT}/${dir}/policies/${run}.pggpm")
         message(FATAL_ERROR "missing ${OUT}/${dir}/policies/${run}.pggpm")

@@ -77,5 +77,42 @@ TEST(Summary, EpisodesToThresholdMedianIQRAndFinal) {
   EXPECT_NE(table.find("never [never, never]"), std::string::npos) << table;
 }
 
+TEST(Summary, HangingStartUpdateRatioAndRatios) {
+  std::vector<EpisodeRow> rows;
+  auto add = [&rows](std::vector<EpisodeRow> r, std::vector<double> hanging, std::uint64_t updates_per_step) {
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      r[k].eval_hanging = hanging[k];
+      r[k].updates = updates_per_step * (r[k].env_steps - 200);  // no updates in the first episode
+    }
+    rows.insert(rows.end(), r.begin(), r.end());
+  };
+  add(curve("pggpm", 0, {-900, -150, -150}), {-1500, -300, -250}, 10);
+  add(curve("pggpm", 1, {-900, -900, -150}), {-1500, -190, -350}, 10);
+  add(curve("ddpg_r10", 0, {-900, -900, -190}), {-1500, -800, -400}, 10);
+  add(curve("ddpg", 0, {-900, -900, -900}), {-1500, -1500, -1500}, 1);
+  const Summary s = summarize(rows, -200);
+  const AlgorithmSummary* p = find_algorithm(s, "pggpm");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(find_algorithm(s, "sac"), nullptr);
+  EXPECT_DOUBLE_EQ(p->final_hanging_mean, -300);  // {−250, −350}
+  EXPECT_DOUBLE_EQ(p->final_hanging_std, 50);
+  EXPECT_EQ(p->hanging_reached, 1u);  // seed 1 at episode 2 (−190), though it fell back
+  EXPECT_EQ(*p->seeds[1].hanging_episodes_to_threshold, 2u);
+  EXPECT_FALSE(p->seeds[0].hanging_episodes_to_threshold.has_value());
+  EXPECT_DOUBLE_EQ(p->updates_per_step, 10.0 * 400 / 600);
+  EXPECT_DOUBLE_EQ(find_algorithm(s, "ddpg")->updates_per_step, 400.0 / 600);
+  // Medians: pggpm {2, 3} = 2.5, ddpg_r10 3, ddpg ∞.
+  EXPECT_DOUBLE_EQ(median_episodes_ratio(s, "pggpm", "ddpg_r10"), 2.5 / 3);
+  EXPECT_EQ(median_episodes_ratio(s, "pggpm", "ddpg"), 0);
+  EXPECT_TRUE(std::isnan(median_episodes_ratio(s, "pggpm", "td3")));
+  const nlohmann::json j = summary_json(s);
+  EXPECT_EQ(j["algorithms"][2]["algorithm"], "pggpm");
+  EXPECT_EQ(j["algorithms"][2]["hanging_start"]["final_mean"], -300.0);
+  EXPECT_EQ(j["algorithms"][2]["per_seed"][1]["hanging_episodes_to_threshold"], 2);
+  const std::string table = summary_table(s);
+  EXPECT_NE(table.find("-300.0 ± 50.0"), std::string::npos) << table;
+  EXPECT_NE(table.find("6.67"), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace pggpm::apps

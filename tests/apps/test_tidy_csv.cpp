@@ -28,20 +28,21 @@ TEST(TidyCSV, FixedHeaderSortedRowsExactNumbers) {
                                   row("pggpm", 0, 1, -1.0 / 3.0)};
   rows[0].transition_basis = 57;
   rows[0].critic_loss = std::numeric_limits<double>::infinity();
+  rows[0].eval_hanging = -123.25;
   const std::string text = tidy_csv_text(rows);
   std::istringstream in(text);
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line,
             "algorithm,seed,episode,env_steps,imaginary_samples,transition_basis,reward_basis,train_return,eval_mean,"
-            "eval_std,critic_loss,actor_loss,updates,model_observation_mse,model_reward_mse,wall_seconds");
+            "eval_std,eval_hanging,critic_loss,actor_loss,updates,model_observation_mse,model_reward_mse,wall_seconds");
   std::vector<std::string> lines;
   while (std::getline(in, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), 4u);
-  EXPECT_EQ(lines[0], "ddpg,0,1,200,0,0,0,nan,-1234.5,nan,nan,nan,0,nan,nan,0.10000000000000001");
+  EXPECT_EQ(lines[0], "ddpg,0,1,200,0,0,0,nan,-1234.5,nan,nan,nan,nan,0,nan,nan,0.10000000000000001");
   EXPECT_EQ(lines[1].substr(0, 33), "pggpm,0,1,200,0,0,0,nan,-0.333333");
   EXPECT_EQ(lines[2].substr(0, 31), "pggpm,1,1,200,0,0,0,nan,0.10000");
-  EXPECT_EQ(lines[3], "pggpm,1,2,400,0,57,0,nan,-150,nan,inf,nan,0,nan,nan,0.10000000000000001");
+  EXPECT_EQ(lines[3], "pggpm,1,2,400,0,57,0,nan,-150,nan,-123.25,inf,nan,0,nan,nan,0.10000000000000001");
   // %.17g round-trips.
   const std::size_t p = lines[1].find("-0.3");
   EXPECT_EQ(std::stod(lines[1].substr(p, lines[1].find(',', p) - p)), -1.0 / 3.0);
@@ -54,6 +55,7 @@ TEST(TidyCSV, ParseRowReadsBackTheExactValues) {
   r.critic_loss = std::numeric_limits<double>::infinity();
   r.actor_loss = -std::numeric_limits<double>::infinity();
   r.wall_seconds = 0.1 + 0.2;
+  r.eval_hanging = -2.0 / 3.0;
   std::string line = format_row(r);
   line.pop_back();  // the newline
   const EpisodeRow back = parse_row(line);
@@ -61,6 +63,7 @@ TEST(TidyCSV, ParseRowReadsBackTheExactValues) {
   EXPECT_EQ(back.seed, r.seed);
   EXPECT_EQ(back.eval_mean, r.eval_mean);
   EXPECT_EQ(back.wall_seconds, r.wall_seconds);
+  EXPECT_EQ(back.eval_hanging, r.eval_hanging);
   EXPECT_TRUE(std::isnan(back.eval_std));
   EXPECT_THROW(parse_row("pggpm,1,2"), std::invalid_argument);
   EXPECT_THROW(parse_row(line.substr(0, line.size() - 1) + "x"), std::invalid_argument);
