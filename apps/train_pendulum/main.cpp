@@ -192,16 +192,7 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
 double hanging_return(rl::DDPG<float>& agent) {
   Pendulum env;
   env.set_state(Pendulum::kDefaultThetaBound, 0.0);
-  Pendulum::Observation s = env.observation();
-  Pendulum::Action a;
-  double total = 0;
-  for (;;) {
-    agent.act(s, a);
-    const auto step = env.step(a);
-    total += step.reward;
-    s = step.observation;
-    if (step.terminated || step.truncated) return total;
-  }
+  return rl::policy_return(env, agent, env.observation());
 }
 
 EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double eval_hanging, double wall_seconds) {

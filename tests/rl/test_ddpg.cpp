@@ -133,18 +133,28 @@ TEST(DDPG, TargetsGateOnTerminatedOnly) {
   }
 }
 
+// Both critic inputs: actions in [−1, 1] (the default) and in the environment's units.
 TEST(DDPG, CriticLossMatchesReference) {
-  Fixture f;
-  EXPECT_NEAR(f.agent.critic_loss_and_gradient(f.batch), reference_critic_loss(f.agent, f.batch), 1e-12);
+  for (bool normalized : {true, false}) {
+    SCOPED_TRACE(normalized ? "normalized critic actions" : "critic actions in environment units");
+    Fixture f(normalized);
+    EXPECT_NEAR(f.agent.critic_loss_and_gradient(f.batch), reference_critic_loss(f.agent, f.batch), 1e-12);
+  }
+  // The two inputs are different critics of the same weights.
+  Fixture f(false), g(true);
+  EXPECT_GT(std::abs(g.agent.critic_loss_and_gradient(g.batch) - f.agent.critic_loss_and_gradient(f.batch)), 1e-6);
 }
 
 TEST(DDPGGradient, CriticLossParameters) {
-  Fixture f;
-  f.agent.critic_loss_and_gradient(f.batch);
-  const Vd analytic = f.agent.critic().gradient();
-  const Vd numeric =
-      central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, f.batch); });
-  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+  for (bool normalized : {true, false}) {
+    SCOPED_TRACE(normalized ? "normalized critic actions" : "critic actions in environment units");
+    Fixture f(normalized);
+    f.agent.critic_loss_and_gradient(f.batch);
+    const Vd analytic = f.agent.critic().gradient();
+    const Vd numeric =
+        central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, f.batch); });
+    EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+  }
 }
 
 TEST(DDPGGradient, CriticActionGradient) {
@@ -173,34 +183,18 @@ TEST(DDPGGradient, CriticActionGradient) {
 }
 
 TEST(DDPGGradient, ActorObjective) {
-  Fixture f;
-  f.agent.critic().zero_gradient();
-  const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
-  EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
-  const Vd analytic = f.agent.actor().gradient();
-  const Vd numeric = central_differences(f.agent.actor().parameters(),
-                                         [&] { return reference_actor_loss(f.agent, f.batch.observations); });
-  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
-  EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
-}
-
-TEST(DDPGGradient, EnvironmentUnitCriticInput) {
-  // normalized_critic_actions = false: the critic sees the actions as they are.
-  Fixture f(false);
-  EXPECT_NEAR(f.agent.critic_loss_and_gradient(f.batch), reference_critic_loss(f.agent, f.batch), 1e-12);
-  const Vd critic_analytic = f.agent.critic().gradient();
-  const Vd critic_numeric =
-      central_differences(f.agent.critic().parameters(), [&] { return reference_critic_loss(f.agent, f.batch); });
-  EXPECT_LT(relative_error(critic_analytic, critic_numeric), 1e-6);
-  const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
-  EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
-  const Vd analytic = f.agent.actor().gradient();
-  const Vd numeric = central_differences(f.agent.actor().parameters(),
-                                         [&] { return reference_actor_loss(f.agent, f.batch.observations); });
-  EXPECT_LT(relative_error(analytic, numeric), 1e-6);
-  // The two inputs are different critics of the same weights.
-  Fixture g(true);
-  EXPECT_GT(std::abs(g.agent.critic_loss_and_gradient(g.batch) - f.agent.critic_loss_and_gradient(f.batch)), 1e-6);
+  for (bool normalized : {true, false}) {
+    SCOPED_TRACE(normalized ? "normalized critic actions" : "critic actions in environment units");
+    Fixture f(normalized);
+    f.agent.critic().zero_gradient();
+    const double loss = f.agent.actor_loss_and_gradient(f.batch.observations);
+    EXPECT_NEAR(loss, reference_actor_loss(f.agent, f.batch.observations), 1e-12);
+    const Vd analytic = f.agent.actor().gradient();
+    const Vd numeric = central_differences(f.agent.actor().parameters(),
+                                           [&] { return reference_actor_loss(f.agent, f.batch.observations); });
+    EXPECT_LT(relative_error(analytic, numeric), 1e-6);
+    EXPECT_TRUE((f.agent.critic().gradient().array() == 0).all());
+  }
 }
 
 // Independent transcription of Adam (PyTorch's arithmetic) for one step.

@@ -159,6 +159,21 @@ struct EpisodeRecord {
   double model_reward_mse = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Return of one episode of the agent's deterministic policy in `env`, from its current
+/// state `start` (what the last reset or set_state gave).
+template <class Env, class Agent>
+double policy_return(Env& env, Agent& agent, typename Env::Observation start) {
+  typename Env::Action a;
+  double total = 0;
+  for (;;) {
+    agent.act(start, a);
+    const auto step = env.step(a);
+    total += step.reward;
+    start = step.observation;
+    if (step.terminated || step.truncated) return total;
+  }
+}
+
 /// Env: the environment (contract above). Scalar: the agent's and the replay buffers'
 /// precision. Model: the model of the model part, a fittable model (rl/model/concepts.hpp);
 /// by default the paper's GP model, built from LoopConfig::model.
@@ -262,19 +277,9 @@ class TrainingLoop {
   EvaluationResult evaluate() {
     EvaluationResult result;
     result.returns.reserve(config_.eval_episodes);
-    Action a;
-    for (int i = 0; i < config_.eval_episodes; ++i) {
-      Observation s = eval_env_.reset(config_.eval_seed_base + static_cast<std::uint64_t>(i));
-      double total = 0;
-      for (;;) {
-        agent_.act(s, a);
-        const auto step = eval_env_.step(a);
-        total += step.reward;
-        s = step.observation;
-        if (step.terminated || step.truncated) break;
-      }
-      result.returns.push_back(total);
-    }
+    for (int i = 0; i < config_.eval_episodes; ++i)
+      result.returns.push_back(
+          policy_return(eval_env_, agent_, eval_env_.reset(config_.eval_seed_base + static_cast<std::uint64_t>(i))));
     if (!result.returns.empty()) {
       double sum = 0, sq = 0;
       for (double r : result.returns) sum += r;
