@@ -169,6 +169,23 @@ struct OutputLayout {
     return foreign;
   }
 
+  /// Removes the temporary files a killed writer left behind ("<name>.tmp.<pid>.<n>" of
+  /// io::write_file_atomic, at the top level and in the folders): they are unfinished by
+  /// definition, and the directory lock guarantees that no live process is writing them.
+  void remove_temporaries(const RunDirectory& dir) const {
+    const auto temporary = [](const std::string& entry) { return entry.find(".tmp.") != std::string::npos; };
+    for (const std::string& e : dir.entries()) {
+      if (is_output_file(e) && temporary(e)) unlink_or_throw(dir.file(e));
+    }
+    for (const Folder& f : folders) {
+      const std::string p = dir.file(f.name);
+      if (!is_directory(p)) continue;
+      for (const std::string& inner : directory_entries(p))
+        if (is_output_in(f, inner) && temporary(inner)) unlink_or_throw(p + "/" + inner);
+    }
+    io::sync_directory(dir.path());
+  }
+
   /// Removes every output in `dir` (symbolic links are removed, never followed); throws
   /// std::invalid_argument, before removing anything, if the directory holds anything else.
   void remove_outputs(const RunDirectory& dir) const {

@@ -423,6 +423,7 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
       if (!foreign.empty())
         throw std::invalid_argument("--resume: '" + dir.path() + "' holds '" + foreign.front() +
                                     "', which is not an output of train_pendulum");
+      layout.remove_temporaries(dir);
     } else if (overwrite) {
       layout.remove_outputs(dir);
     } else {

@@ -197,6 +197,9 @@ elseif(MODE STREQUAL "resume")
   if(ck STREQUAL "")
     message(FATAL_ERROR "the killed run left no checkpoint")
   endif()
+  # A writer killed between creating and renaming its temporary file leaves it behind
+  # (with --jobs 2 the kill can land there): --resume removes it.
+  file(WRITE "${OUT}/killed/checkpoints/pggpm-seed3.ckpt.tmp.999999.1" "half a checkpoint")
   run_tp(rc err ENV PGGPM_TEST_KILL_AFTER_CHECKPOINT=2 ARGS ${r} --jobs 2 --checkpoint_every 1 --resume --out "${OUT}/killed")
   if(rc EQUAL 0)
     message(FATAL_ERROR "the resumed run to kill again was not killed:\n${err}")
