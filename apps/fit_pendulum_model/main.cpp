@@ -34,8 +34,8 @@
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/pendulum.hpp"
-#include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/io/file.hpp"
 
 namespace {
@@ -132,7 +132,7 @@ SparseOnlineGPConfig paper_config(double l, Eigen::Index budget, bool literal) {
 }
 
 // One setting on one run: the paper's and the default settings use SparseOnlineGP on raw
-// inputs and next-state targets; "best" uses DynamicsModel (Δ, scaling, ARD) for the
+// inputs and next-state targets; "best" uses TransitionRewardGP (Δ, scaling, ARD) for the
 // transition and an angle-input reward GP.
 template <class Record>
 void run_setting(const std::string& name, const Settings& cfg, const Transitions& train, const Transitions& test,
@@ -142,14 +142,14 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
   const Eigen::MatrixXd Xr = raw_inputs(train), Tr = raw_inputs(test);
   const Eigen::MatrixXd Xa = angle_inputs(train), Ta = angle_inputs(test);
 
-  gp::DynamicsModelConfig dc;
+  gp::TransitionRewardGPConfig dc;
   dc.transition = cfg.transition;
   dc.target = gp::TransitionTarget::kDelta;
   dc.input_scaling = gp::ScalingSource::kBounds;
   dc.input_low = (Eigen::VectorXd(4) << -1, -1, -8, -2).finished();
   dc.input_high = -dc.input_low;
   dc.target_scaling = gp::ScalingSource::kStatistics;
-  gp::DynamicsModel<3, 1> dyn(dc);
+  gp::TransitionRewardGP<3, 1> dyn(dc);
   if (best) {
     // Statistics frozen from the first 100 transitions ("when fitting starts").
     const Eigen::Index k = std::min<Eigen::Index>(100, n);

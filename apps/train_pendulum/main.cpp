@@ -488,7 +488,7 @@ int train(int argc, char** argv) {
         for (std::uint64_t seed : seeds) runs.push_back({a, seed});
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
     check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
-    gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
+    gp::TransitionRewardGP<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
     rl::GPRolloutModel<Pendulum::kObservationDim, Pendulum::kActionDim> model(std::move(probe));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());

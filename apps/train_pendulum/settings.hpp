@@ -11,8 +11,8 @@
 
 #include "json_config.hpp"
 
-#include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
 
@@ -135,8 +135,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("known_reward", g.rollout.known_reward, "environment's reward instead of the reward GP");
   b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)");
   b.bind("project", g.rollout.project, "project predictions onto valid observations");
-  // The GP model (gp/dynamics_model.hpp, gp/sparse_online_gp.hpp).
-  gp::DynamicsModelConfig& m = s.loop.model;
+  // The GP model (gp/transition_reward_gp.hpp, gp/sparse_online_gp.hpp).
+  gp::TransitionRewardGPConfig& m = s.loop.model;
   bind_gp(b, "transition_", m.transition, s.transition_length_scales, "transition");
   bind_gp(b, "reward_", m.reward, s.reward_length_scales, "reward");
   b.bind_enum("model_target", m.target,

@@ -18,10 +18,10 @@
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/envs/step_result.hpp"
 
-#include "pggpm/gp/dynamics_model.hpp"
 #include "pggpm/gp/kernel.hpp"
 #include "pggpm/gp/scaling.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 
 #include "pggpm/nn/activation.hpp"
 #include "pggpm/nn/adam.hpp"

@@ -113,6 +113,7 @@ LoopConfig pggpm_config() {
   c.agent = tiny_agent();
   c.training = quick();
   c.training.model_updates_per_step = 3;
+  c.model = default_model_config();
   c.augmentation.model_buffer_size = 100;
   c.augmentation.rollout_batch = 16;
   c.augmentation.imaginary_capacity = 20000;

@@ -7,9 +7,20 @@
 // from those defaults listed; the measurements that chose them are in
 // docs/measurements.md §3.
 
+#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/rl/training_loop.hpp"
 
 namespace pggpm::rl {
+
+/// The GP model's settings every preset starts from (LoopConfig::model): the paper's
+/// kernels and budgets (gp::TransitionRewardGPConfig) with Δs transition targets, whose
+/// prior mean 0 predicts "no change" for an input far from the data (docs/deviations.md
+/// §6), and no scaling. The ModelAugmentationConfig defaults were measured with it.
+inline gp::TransitionRewardGPConfig default_model_config() {
+  gp::TransitionRewardGPConfig c;
+  c.target = gp::TransitionTarget::kDelta;
+  return c;
+}
 
 /// PGGPM against DDPG on Pendulum-v1: train_pendulum's default comparison, and the
 /// settings to start from for PGGPM on a small continuous-control task. One agent
@@ -22,9 +33,11 @@ namespace pggpm::rl {
 ///   * critic learning rate 3e-3 (default 1e-3);
 ///   * actor weight decay 1e-3 (default 0): keeps the tanh output out of saturation,
 ///     where the actor's gradient vanishes and it stays pinned at full torque;
-///   * branches from s' (start_from_next): one step beyond the real data.
+///   * branches from s' (start_from_next): one step beyond the real data;
+///   * Δs transition targets (default_model_config()).
 inline LoopConfig pendulum_comparison_config() {
   LoopConfig c;
+  c.model = default_model_config();
   c.agent.actor_hidden = {128, 128};
   c.agent.critic_hidden = {128, 128};
   c.agent.batch_size = 64;

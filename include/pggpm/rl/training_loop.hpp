@@ -54,7 +54,7 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
-#include "pggpm/gp/dynamics_model.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/rng_record.hpp"
 #include "pggpm/rl/ddpg.hpp"
@@ -123,8 +123,9 @@ struct LoopConfig {
   DDPGConfig agent;
   TrainingConfig training;
   ModelAugmentationConfig augmentation;  ///< used by kPGGPM only
-  /// The GP model's settings (kPGGPM with the default model, GPRolloutModel, only).
-  gp::DynamicsModelConfig model = default_model_config();
+  /// The GP model's settings (kPGGPM with the default model, GPRolloutModel, only): the
+  /// paper's by default; the presets (rl/presets.hpp) start from default_model_config().
+  gp::TransitionRewardGPConfig model;
 
   void validate() const {
     PGGPM_ENSURE(static_cast<unsigned>(algorithm) <= 1, "LoopConfig.algorithm: unknown value");
@@ -178,7 +179,7 @@ class TrainingLoop {
       : TrainingLoop(std::move(train_env), std::move(eval_env), ddpg_config(agent_config, config), seed) {}
 
   /// The model (for kPGGPM) is built from config.model: Model must be constructible from
-  /// (const gp::DynamicsModelConfig&, Eigen::Index max_batch), as GPRolloutModel is.
+  /// (const gp::TransitionRewardGPConfig&, Eigen::Index max_batch), as GPRolloutModel is.
   TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed)
       : TrainingLoop(std::move(train_env), std::move(eval_env), config, seed, default_model(config)) {}
 
@@ -383,11 +384,11 @@ class TrainingLoop {
   }
 
   static std::optional<Model> default_model(const LoopConfig& config) {
-    if constexpr (std::is_constructible_v<Model, const gp::DynamicsModelConfig&, Eigen::Index>) {
+    if constexpr (std::is_constructible_v<Model, const gp::TransitionRewardGPConfig&, Eigen::Index>) {
       if (config.algorithm != Algorithm::kPGGPM) return std::nullopt;
       return Model(config.model, std::max<Eigen::Index>(config.augmentation.rollout_batch, 1));
     } else {
-      static_assert(std::is_constructible_v<Model, const gp::DynamicsModelConfig&, Eigen::Index>,
+      static_assert(std::is_constructible_v<Model, const gp::TransitionRewardGPConfig&, Eigen::Index>,
                     "this Model cannot be built from LoopConfig::model: pass one to the constructor");
       return std::nullopt;
     }

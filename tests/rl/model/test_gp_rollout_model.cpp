@@ -25,7 +25,7 @@ struct Policy {
 };
 
 Model make_model() {
-  gp::DynamicsModelConfig c;
+  gp::TransitionRewardGPConfig c;
   c.target = gp::TransitionTarget::kDelta;
   // The GP defaults (σn² = 1e-4). With the transition σn² = 1e-6 the transition GP's
   // predictions became NaN after ~200 Pendulum samples (reported to the GP helper).

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // GPRolloutModel: the paper's model M, a transition GP and a reward GP
-// (gp::DynamicsModel), as the fittable rollout model of concepts.hpp: what
+// (gp::TransitionRewardGP), as the fittable rollout model of concepts.hpp: what
 // ModelAugmentation fits and ImaginaryRollout rolls out. The default model of
 // rl::TrainingLoop.
 //
-//   predict   DynamicsModel::predict into preallocated buffers; the rollout's one variance
+//   predict   TransitionRewardGP::predict into preallocated buffers; the rollout's one variance
 //             per input is the largest of the S per-entry next-state variances (the
 //             conservative choice for the variance bound; sampling then draws every entry
 //             with that variance). Reward mean and variance pass through.
-//   add       DynamicsModel::add (one real transition, in the order ModelAugmentation fits B).
+//   add       TransitionRewardGP::add (one real transition, in the order ModelAugmentation fits B).
 //
 // The model's scalings must be fixed at construction (kNone or kBounds): ModelAugmentation
 // adds transitions one at a time, so kStatistics scaling (frozen from the first batch)
@@ -21,29 +21,19 @@
 #include <utility>
 
 #include "pggpm/core/assert.hpp"
-#include "pggpm/gp/dynamics_model.hpp"
+#include "pggpm/gp/transition_reward_gp.hpp"
 
 namespace pggpm::rl {
-
-/// The GP model's settings the loop starts from (LoopConfig::model): the paper's kernels
-/// and budgets (gp::DynamicsModelConfig) with Δs transition targets, whose prior mean 0
-/// predicts "no change" for an input far from the data (docs/deviations.md), and no
-/// scaling. The ModelAugmentationConfig defaults were measured with it.
-inline gp::DynamicsModelConfig default_model_config() {
-  gp::DynamicsModelConfig c;
-  c.target = gp::TransitionTarget::kDelta;
-  return c;
-}
 
 template <int S, int A>
 class GPRolloutModel {
  public:
-  using GP = gp::DynamicsModel<S, A, double>;
+  using GP = gp::TransitionRewardGP<S, A, double>;
   using TransitionGP = typename GP::TransitionGP;
   using RewardGP = typename GP::RewardGP;
 
   /// A new (empty) model from its configuration; predict() takes up to max_batch columns.
-  explicit GPRolloutModel(const gp::DynamicsModelConfig& config, Eigen::Index max_batch = 1024)
+  explicit GPRolloutModel(const gp::TransitionRewardGPConfig& config, Eigen::Index max_batch = 1024)
       : GPRolloutModel(GP(config), max_batch) {}
 
   /// Wraps an existing GP pair (which may already hold samples).
@@ -77,7 +67,7 @@ class GPRolloutModel {
                  "GPRolloutModel::predict: observations %lldx%lld, actions %lldx%lld (expected %d and %d rows)",
                  static_cast<long long>(obs.rows()), static_cast<long long>(n), static_cast<long long>(act.rows()),
                  static_cast<long long>(act.cols()), S, A);
-    states_.leftCols(n) = obs;  // fixed-row copies: DynamicsModel takes S×n / A×n batches
+    states_.leftCols(n) = obs;  // fixed-row copies: TransitionRewardGP takes S×n / A×n batches
     actions_.leftCols(n) = act;
     gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n), reward_.head(n),
                 reward_variance_.head(n));
