@@ -4,14 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <string>
 
+#include "gradient_check.hpp"
 #include "pggpm/core/rng.hpp"
 
 namespace {
 
 using pggpm::gp::SquaredExponentialConfig;
 using pggpm::gp::SquaredExponentialKernel;
+using pggpm::test::central_differences;
 
 template <class Scalar>
 Eigen::Matrix<Scalar, Eigen::Dynamic, 4> random_points(Eigen::Index n, std::uint64_t seed) {
@@ -82,16 +85,10 @@ TEST(Kernel, InputGradientMatchesCentralDifferences) {
   SquaredExponentialKernel<4> k(ard_config());
   const auto P = random_points<double>(40, 5);
   for (Eigen::Index i = 0; i + 1 < 40; i += 2) {
-    const Eigen::Vector4d a = P.row(i).transpose(), b = P.row(i + 1).transpose() * 0.3;
-    Eigen::Vector4d g, fd;
+    Eigen::Vector4d a = P.row(i).transpose(), g;
+    const Eigen::Vector4d b = P.row(i + 1).transpose() * 0.3;
     k.gradient_input(a, b, g);
-    for (int d = 0; d < 4; ++d) {
-      const double h = 1e-6;
-      Eigen::Vector4d ap = a, am = a;
-      ap[d] += h;
-      am[d] -= h;
-      fd[d] = (k(ap, b) - k(am, b)) / (2 * h);
-    }
+    const Eigen::VectorXd fd = central_differences(a, [&] { return k(a, b); });
     EXPECT_LT((g - fd).norm(), 1e-7 * (g + fd).norm() + 1e-12) << g.transpose() << " vs " << fd.transpose();
   }
 }
@@ -101,22 +98,21 @@ TEST(Kernel, LogHyperParameterGradientMatchesCentralDifferences) {
   for (const auto& base : {SquaredExponentialConfig{}, ard_config()}) {
     SquaredExponentialKernel<4> k(base);
     const Eigen::Index n = 1 + base.length_scales.size();
+    // θ = (log σ_f², log l_1, …): the kernel as a function of its log hyper-parameters.
+    Eigen::VectorXd theta(n);
+    theta[0] = std::log(base.signal_variance);
+    theta.tail(n - 1) = base.length_scales.array().log().matrix();
+    const auto kernel_at = [&] {
+      SquaredExponentialConfig c = base;
+      c.signal_variance = std::exp(theta[0]);
+      c.length_scales = theta.tail(n - 1).array().exp().matrix();
+      return SquaredExponentialKernel<4>(c);
+    };
     for (Eigen::Index i = 0; i + 1 < 20; i += 2) {
       const Eigen::Vector4d a = P.row(i).transpose(), b = P.row(i + 1).transpose() * 0.5;
-      Eigen::VectorXd g(n), fd(n);
+      Eigen::VectorXd g(n);
       k.gradient_log_hyper(a, b, g);
-      const double h = 1e-6;
-      for (Eigen::Index j = 0; j < n; ++j) {
-        SquaredExponentialConfig p = base, m = base;
-        if (j == 0) {
-          p.signal_variance *= std::exp(h);
-          m.signal_variance *= std::exp(-h);
-        } else {
-          p.length_scales[j - 1] *= std::exp(h);
-          m.length_scales[j - 1] *= std::exp(-h);
-        }
-        fd[j] = (SquaredExponentialKernel<4>(p)(a, b) - SquaredExponentialKernel<4>(m)(a, b)) / (2 * h);
-      }
+      const Eigen::VectorXd fd = central_differences(theta, [&] { return kernel_at()(a, b); });
       EXPECT_LT((g - fd).norm(), 1e-7 * (g + fd).norm() + 1e-14) << g.transpose() << " vs " << fd.transpose();
     }
   }
