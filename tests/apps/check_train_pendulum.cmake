@@ -12,6 +12,9 @@
 #               and resumed, and one stopped by SIGINT (exit 130) and resumed: the CSV
 #               (without wall_seconds), the policies and summary.json (without its wall
 #               times) must be byte-identical
+#   -DMODE=compare -DA=<dir> -DB=<dir>
+#               the two run directories hold the same results (as in resume; used by
+#               tools/soak_resume.sh)
 #   -DMODE=directory -DEXE=... -DOUT=... -DFLOCK=... [-DFIT=<fit_pendulum_model>]
 #               the run directory's rules: a directory locked by another process is
 #               refused (flock(1) holds the lock), a non-empty one is refused without
@@ -224,6 +227,8 @@ elseif(MODE STREQUAL "resume")
     message(FATAL_ERROR "--resume after SIGINT failed (${rc}):\n${err}")
   endif()
   expect_same_results("${OUT}/full" "${OUT}/sigint" "SIGINT + --resume")
+elseif(MODE STREQUAL "compare")
+  expect_same_results("${A}" "${B}" "${A} against ${B}")
 elseif(MODE STREQUAL "directory")
   file(REMOVE_RECURSE "${OUT}")
   set(r ${small} --episodes 1 --algo ddpg --seeds 0)
