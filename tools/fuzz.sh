@@ -17,13 +17,30 @@ mkdir -p "$out"
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -Iinclude -Iapps/common -Iapps/train_pendulum -isystem /usr/include/eigen3)
 status=0
+# Build the stale targets, as many at a time as there are cores.
+stale=()
 for src in fuzz/fuzz_*.cpp; do
   name=$(basename "$src" .cpp)
   if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include apps/common apps/train_pendulum fuzz -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
-    echo "fuzz: building $name"
-    clang++-14 "${flags[@]}" "$src" -o "$out/$name"
+    stale+=("$src")
   fi
 done
+build_one() {
+  local name
+  name=$(basename "$1" .cpp)
+  echo "fuzz: building $name"
+  rm -f "$out/$name.build-failed"
+  clang++-14 "${flags[@]}" "$1" -o "$out/$name" || touch "$out/$name.build-failed"
+}
+for src in "${stale[@]}"; do
+  while (( $(jobs -rp | wc -l) >= $(nproc) )); do wait -n || true; done
+  build_one "$src" &
+done
+wait
+if compgen -G "$out/*.build-failed" >/dev/null; then
+  echo "fuzz: failed to build: $(cd "$out" && ls ./*.build-failed | sed 's|^./||; s|.build-failed$||' | tr '\n' ' ')" >&2
+  exit 1
+fi
 printf "%-26s %12s %8s  %s\n" target executions corpus verdict
 for src in fuzz/fuzz_*.cpp; do
   name=$(basename "$src" .cpp)
