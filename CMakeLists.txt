@@ -120,8 +120,14 @@ if(PGGPM_INSTALL)
   configure_package_config_file(cmake/pggpmConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+  # The core is header-only; the compiled box2d_envs archive ties the package to this
+  # architecture when it is installed too.
+  set(_pggpm_arch_independent ARCH_INDEPENDENT)
+  if(PGGPM_BUILD_BOX2D)
+    set(_pggpm_arch_independent "")
+  endif()
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pggpmConfigVersion.cmake
-    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+    COMPATIBILITY SameMinorVersion ${_pggpm_arch_independent})
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
