@@ -2,25 +2,30 @@
 # SPDX-License-Identifier: MIT
 # Resume soak (a benchmark run, not a test): one long PGGPM run with checkpoints, killed
 # with SIGKILL at random moments and resumed each time, against the same run left alone.
-#   tools/soak_resume.sh [EPISODES [EVERY [KILLS [MAX_DELAY [SEED]]]]]
+#   tools/soak_resume.sh [EPISODES [EVERY [KILLS [MAX_DELAY [SEED]]]]] [-- FLAG...]
 #     EPISODES   length of the run                          (default 1000)
 #     EVERY      --checkpoint_every                         (default 10)
 #     KILLS      SIGKILLs before the killed copy may finish (default 10)
 #     MAX_DELAY  each kill comes after a uniform 1..MAX_DELAY seconds of running (default 240)
 #     SEED       seeds the kill times (bash's RANDOM)       (default 1)
+#     FLAG...    further train_pendulum flags for both copies (e.g. smaller networks)
 # Both copies run at the same time (one core each) from build/release's train_pendulum
 # (built first if needed), into build/soak_resume/{uninterrupted,killed}. Passes when the
 # killed copy's episodes.csv (without wall_seconds), summary.json (without its wall times
 # and thread count), config.json and policies are byte-identical to the uninterrupted ones.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-episodes=${1:-1000} every=${2:-10} kills=${3:-10} max_delay=${4:-240} RANDOM=${5:-1}
+positional=()
+while (( $# )) && [[ $1 != -- ]]; do positional+=("$1"); shift; done
+(( $# )) && shift  # the "--"
+episodes=${positional[0]:-1000} every=${positional[1]:-10} kills=${positional[2]:-10}
+max_delay=${positional[3]:-240} RANDOM=${positional[4]:-1}
 exe=build/release/apps/train_pendulum/train_pendulum
 [[ -x $exe ]] || { cmake --preset release >/dev/null && cmake --build --preset release --target train_pendulum; }
 out=$PWD/build/soak_resume
 rm -rf "$out"
 mkdir -p "$out"
-args=(--algo pggpm --seeds 0 --episodes "$episodes" --checkpoint_every "$every" --jobs 1 --plot false)
+args=(--algo pggpm --seeds 0 --episodes "$episodes" --checkpoint_every "$every" --jobs 1 --plot false "$@")
 start=$(date +%s)
 
 "$exe" "${args[@]}" --out "$out/uninterrupted" >"$out/uninterrupted.log" 2>&1 &
