@@ -119,7 +119,7 @@ TEST(Kernel, LogHyperParameterGradientMatchesCentralDifferences) {
 }
 
 TEST(Kernel, RejectsInvalidConfiguration) {
-  auto expect_bad = [](SquaredExponentialConfig c, const char* needle) {
+  auto expect_bad = [](const SquaredExponentialConfig& c, const char* needle) {
     try {
       SquaredExponentialKernel<4> k(c);
       ADD_FAILURE() << "accepted";
