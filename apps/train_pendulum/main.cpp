@@ -441,6 +441,7 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
       if (!foreign.empty())
         throw std::invalid_argument("--resume: '" + dir.path() + "' holds '" + foreign.front() +
                                     "', which is not an output of train_pendulum");
+      layout.remove_temporaries(dir);
     } else if (overwrite) {
       layout.remove_outputs(dir);
     } else {
@@ -513,7 +514,7 @@ int train(int argc, char** argv) {
     }
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
     check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
-    gp::DynamicsModel<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
+    gp::TransitionRewardGP<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
     rl::GPRolloutModel<Pendulum::kObservationDim, Pendulum::kActionDim> model(std::move(probe));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());
