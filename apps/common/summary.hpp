@@ -230,8 +230,8 @@ inline std::string summary_table(const Summary& s) {
     const std::string fin = detail::fmt(a.final_eval_mean) + " ± " + detail::fmt(a.final_eval_std);
     const std::string hanging = detail::fmt(a.final_hanging_mean) + " ± " + detail::fmt(a.final_hanging_std);
     std::snprintf(line, sizeof(line), "%-10s %8s %6zu %8zu  %-22s %-24s %-22s %s\n", a.algorithm.c_str(),
-                  detail::fmt(a.updates_per_step, "%.2f").c_str(), a.seeds.size(), a.reached, eps.c_str(),
-                  secs.c_str(), fin.c_str(), hanging.c_str());
+                  detail::fmt(a.updates_per_step, "%.2f").c_str(), a.seeds.size(), a.reached, eps.c_str(), secs.c_str(),
+                  fin.c_str(), hanging.c_str());
     out += line;
   }
   return out;

@@ -48,15 +48,11 @@ struct EpisodeRow {
 
 /// The header, in the fixed column order.
 inline const std::vector<std::string>& tidy_csv_columns() {
-  static const std::vector<std::string> columns = {"algorithm",         "seed",
-                                                   "episode",           "env_steps",
-                                                   "imaginary_samples", "transition_basis",
-                                                   "reward_basis",      "train_return",
-                                                   "eval_mean",         "eval_std",
-                                                   "eval_hanging",      "critic_loss",
-                                                   "actor_loss",
-                                                   "updates",           "model_observation_mse",
-                                                   "model_reward_mse",  "wall_seconds"};
+  static const std::vector<std::string> columns = {
+      "algorithm",        "seed",         "episode",      "env_steps", "imaginary_samples",
+      "transition_basis", "reward_basis", "train_return", "eval_mean", "eval_std",
+      "eval_hanging",     "critic_loss",  "actor_loss",   "updates",   "model_observation_mse",
+      "model_reward_mse", "wall_seconds"};
   return columns;
 }
 

@@ -580,13 +580,12 @@ int train(int argc, char** argv) {
   sj["total_wall_seconds"] = total;
   sj["jobs"] = jobs;
   const std::string matched_label = "ddpg_r" + std::to_string(s.loop.training.model_updates_per_step);
-  sj["ratios"] = {
-      {"pggpm_over_ddpg", pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", "ddpg"))},
-      {"pggpm_over_" + matched_label,
-       pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
+  sj["ratios"] = {{"pggpm_over_ddpg",
+                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", "ddpg"))},
+                  {"pggpm_over_" + matched_label,
+                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
   pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
-  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(),
-              summary_details(summary, matched_label).c_str());
+  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary, matched_label).c_str());
   std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
 
   const std::string source = PGGPM_SOURCE_DIR;

@@ -102,8 +102,9 @@ double reference_critic_loss(const DDPG<double>& agent, const ReplayBatch<double
   double loss = 0;
   for (Eigen::Index j = 0; j < b.size(); ++j) {
     const Vd s2 = b.next_observations.col(j);
-    const double y = b.rewards[j] + agent.config().gamma * (1 - b.terminated[j]) *
-                                        q_value(agent, agent.target_critic(), s2, policy(agent, agent.target_actor(), s2));
+    const double y =
+        b.rewards[j] + agent.config().gamma * (1 - b.terminated[j]) *
+                           q_value(agent, agent.target_critic(), s2, policy(agent, agent.target_actor(), s2));
     const double q = q_value(agent, agent.critic(), b.observations.col(j), b.actions.col(j));
     loss += (q - y) * (q - y);
   }

@@ -259,8 +259,8 @@ class DDPG {
     auto input = critic_input_.leftCols(n);
     input.topRows(observation_dim_) = batch.observations;
     if (config_.normalized_critic_actions)
-      input.bottomRows(action_dim_) = action_scale_.cwiseInverse().asDiagonal() *
-                                      (batch.actions.colwise() - action_center_);
+      input.bottomRows(action_dim_) =
+          action_scale_.cwiseInverse().asDiagonal() * (batch.actions.colwise() - action_center_);
     else input.bottomRows(action_dim_) = batch.actions;
     const auto q = critic_.forward(input);
     auto dloss_dq = dloss_dq_.leftCols(n);
