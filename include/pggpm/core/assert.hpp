@@ -13,11 +13,18 @@
 // costs one branch and allocates nothing: checks may sit on hot paths.
 // Expected numerical outcomes (a dependent sample, a full budget) are return values,
 // never errors.
+//
+// PGGPM_NO_STDIO (defined for every translation unit of a target without C stdio, e.g.
+// bare-metal firmware; embedded/cortex_m4 uses it): a failed check formats nothing and
+// needs no C library: the handler receives the unformatted format string, and if there
+// is none or it returns, the program stops on a trap instruction (__builtin_trap).
 
 #include <cstdarg>
-#include <cstdio>
 #include <cstdlib>
+#ifndef PGGPM_NO_STDIO
+#include <cstdio>
 #include <string>
+#endif
 
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
 #define PGGPM_HAS_EXCEPTIONS 1
@@ -64,6 +71,12 @@ namespace detail {
 #endif
 
 // [[noreturn]] first: Clang accepts no [[...]] after an __attribute__.
+#ifdef PGGPM_NO_STDIO
+[[noreturn]] PGGPM_DETAIL_PRINTF_FORMAT(3, 4) inline void raise(const char* file, int line, const char* fmt, ...) {
+  if (ErrorHandler handler = error_handler_slot()) handler(file, line, fmt);
+  __builtin_trap();
+}
+#else
 [[noreturn]] PGGPM_DETAIL_PRINTF_FORMAT(3, 4) inline void raise(const char* file, int line, const char* fmt, ...) {
   char buffer[1024];
   va_list args;
@@ -83,6 +96,7 @@ namespace detail {
   std::abort();
 #endif
 }
+#endif
 
 }  // namespace detail
 }  // namespace pggpm

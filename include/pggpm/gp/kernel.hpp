@@ -31,12 +31,17 @@ struct SquaredExponentialConfig {
   /// The checks validate() makes, on parameters held elsewhere.
   static void validate(double signal_variance, const Eigen::Ref<const Eigen::VectorXd>& length_scales,
                        Eigen::Index input_dim) {
+    validate(signal_variance, length_scales.data(), length_scales.size(), input_dim);
+  }
+  /// The same on `count` length-scales in an array.
+  static void validate(double signal_variance, const double* length_scales, Eigen::Index count,
+                       Eigen::Index input_dim) {
     PGGPM_ENSURE(std::isfinite(signal_variance) && signal_variance > 0.0 && signal_variance <= 1e12,
                  "kernel: signal_variance must be in (0, 1e12], got %g", signal_variance);
-    PGGPM_ENSURE(length_scales.size() == 1 || length_scales.size() == input_dim,
+    PGGPM_ENSURE(count == 1 || count == input_dim,
                  "kernel: %lld length-scales given; expected 1 (isotropic) or %lld (ARD, one per input)",
-                 static_cast<long long>(length_scales.size()), static_cast<long long>(input_dim));
-    for (Eigen::Index i = 0; i < length_scales.size(); ++i)
+                 static_cast<long long>(count), static_cast<long long>(input_dim));
+    for (Eigen::Index i = 0; i < count; ++i)
       PGGPM_ENSURE(std::isfinite(length_scales[i]) && length_scales[i] >= 1e-6 && length_scales[i] <= 1e6,
                    "kernel: length_scales[%lld] must be in [1e-6, 1e6], got %g", static_cast<long long>(i),
                    length_scales[i]);
@@ -53,18 +58,24 @@ class SquaredExponentialKernel {
   explicit SquaredExponentialKernel(const SquaredExponentialConfig& config, Eigen::Index input_dim = InputDim)
       : SquaredExponentialKernel(config.signal_variance, config.length_scales, input_dim) {}
 
-  /// From the parameters themselves: with a fixed InputDim this touches no heap (the
-  /// embedded form; `length_scales` may be any contiguous double vector).
+  /// From the parameters themselves: with a fixed InputDim this touches no heap
+  /// (`length_scales` may be any contiguous double vector).
   SquaredExponentialKernel(double signal_variance, const Eigen::Ref<const Eigen::VectorXd>& length_scales,
+                           Eigen::Index input_dim = InputDim)
+      : SquaredExponentialKernel(signal_variance, length_scales.data(), length_scales.size(), input_dim) {}
+
+  /// From `count` length-scales in an array (1, or one per input): the bare-metal form,
+  /// which with a fixed InputDim touches neither the heap nor an Eigen::VectorXd.
+  SquaredExponentialKernel(double signal_variance, const double* length_scales, Eigen::Index count,
                            Eigen::Index input_dim = InputDim) {
     PGGPM_ENSURE(input_dim > 0 && (InputDim == Eigen::Dynamic || input_dim == InputDim),
                  "kernel: input dimension %lld does not match the type's %d", static_cast<long long>(input_dim),
                  InputDim);
-    SquaredExponentialConfig::validate(signal_variance, length_scales, input_dim);
+    SquaredExponentialConfig::validate(signal_variance, length_scales, count, input_dim);
     signal_variance_ = signal_variance;
-    num_length_scales_ = length_scales.size();
+    num_length_scales_ = count;
     length_scales_.setZero(input_dim);
-    length_scales_.head(num_length_scales_) = length_scales;
+    for (Eigen::Index i = 0; i < count; ++i) length_scales_[i] = length_scales[i];
     alpha_ = static_cast<Scalar>(signal_variance);
     half_inv_l2_.resize(input_dim);
     for (Eigen::Index d = 0; d < input_dim; ++d) {
