@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
-// pggpm_record_observations <policy.pggpm> <episodes> <out.f32>: runs the policy on
-// Pendulum-v1 (envs/pendulum.hpp) from reset(seed) for seeds 0 .. episodes−1, 200 steps
-// each, and writes every observation it acted on as little-endian float32 (the fixture
-// data/embedded/pendulum_observations.f32 the deployment checks replay).
+// pggpm_record_observations <policy.pggpm> <episodes> <out.f32> [--transitions]: runs the
+// policy on Pendulum-v1 (envs/pendulum.hpp) from reset(seed) for seeds 0 .. episodes−1,
+// 200 steps each, and writes every observation it acted on as little-endian float32 (the
+// fixture data/embedded/pendulum_observations.f32 the deployment checks replay). With
+// --transitions it writes every transition instead, as 7 floats: the observation, the
+// action and the next observation (data/embedded/pendulum_transitions.f32, what the
+// transition GP of embedded/gp_check.hpp learns from).
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -13,8 +16,9 @@
 #include "pggpm/nn/freeze.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: pggpm_record_observations <policy.pggpm> <episodes> <out.f32>\n");
+  const bool transitions = argc == 5 && std::string(argv[4]) == "--transitions";
+  if (argc != 4 && !transitions) {
+    std::fprintf(stderr, "usage: pggpm_record_observations <policy.pggpm> <episodes> <out.f32> [--transitions]\n");
     return 2;
   }
   char* end = nullptr;
@@ -40,6 +44,11 @@ int main(int argc, char** argv) {
         policy.act(s, &a);
         out.append(reinterpret_cast<const char*>(s), sizeof s);
         obs = env.step(pggpm::envs::Pendulum::Action::Constant(a)).observation;
+        if (transitions) {
+          const float next[3] = {static_cast<float>(obs[0]), static_cast<float>(obs[1]), static_cast<float>(obs[2])};
+          out.append(reinterpret_cast<const char*>(&a), sizeof a);
+          out.append(reinterpret_cast<const char*>(next), sizeof next);
+        }
       }
     }
     pggpm::io::write_file_atomic(argv[3], out);

@@ -3,28 +3,30 @@
 // exported by pggpm_export_c) runs from flash through nn::FrozenPolicy::from_parameters,
 // with only its workspace in RAM, on 1000 recorded observations. Prints every action's
 // bits ("a <k> <hex>", checked on the host by pggpm_compare_actions), an FNV-1a 64
-// checksum of them, the instructions per inference and the stack used.
+// checksum of them, the instructions per inference and the stack used. Built with
+// PGGPM_M4_GP (the policy_gp image) it then runs the transition GP too (gp.cpp).
 #include <cstdint>
 #include <cstring>
 
 #include "pendulum_policy.h"
 #include "pggpm/nn/frozen_policy.hpp"
+#include "recorded.hpp"
 #include "semihosting.hpp"
+#include "systick.hpp"
 
 #ifdef EIGEN_CORE_H
 #error "the target side must not include Eigen"
 #endif
 
 // The recorded observations, as little-endian float32 triples, in flash.
-extern "C" const float pggpm_observations[];
-extern "C" const float pggpm_observations_end[];
-__asm__(
-    ".section .recorded,\"a\"\n\t.balign 4\n\t.global pggpm_observations\npggpm_observations:\n\t.incbin "
-    "\"" PGGPM_OBSERVATIONS_FILE "\"\n\t.global pggpm_observations_end\npggpm_observations_end:\n\t.text\n");
+PGGPM_M4_RECORDED(pggpm_observations, PGGPM_OBSERVATIONS_FILE);
 
 namespace firmware {
 std::uint32_t stack_used();
 int run();
+#ifdef PGGPM_M4_GP
+int run_gp();  // gp.cpp
+#endif
 }  // namespace firmware
 
 namespace {
@@ -37,14 +39,6 @@ constexpr int kLayers = PENDULUM_POLICY_NUM_LAYERS + 1;
 constexpr std::size_t kWorkspace = FrozenPolicy::workspace_floats(pendulum_policy_sizes, kLayers);
 static_assert(kWorkspace > 0, "the exported sizes are a valid shape");
 float g_workspace[kWorkspace];
-
-// SysTick counts the processor clock down from 2^24 − 1. Under qemu -icount shift=0 an
-// instruction takes 1 ns of virtual time and the mps2 processor clock is 25 MHz, so one
-// tick is 40 instructions.
-constexpr std::uint32_t kInstructionsPerTick = 40;
-volatile std::uint32_t& syst_csr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
-volatile std::uint32_t& syst_rvr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E014u);
-volatile std::uint32_t& syst_cvr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E018u);
 
 // One out-of-line copy of the inference for both passes (act() is inline).
 __attribute__((noinline)) void infer(FrozenPolicy& policy, const float* observation, float* action) {
@@ -91,18 +85,14 @@ int firmware::run() {
       .print();
 
   // Timed pass: every inference, nothing printed.
-  syst_rvr = 0xFFFFFFu;
-  syst_cvr = 0;
-  syst_csr = 5;  // enabled, processor clock, no interrupt
-  const std::uint32_t t0 = syst_cvr;
+  firmware::SysTick timer;
   float sink = 0;
   for (std::uint32_t k = 0; k < count; ++k) {
     float a;
     infer(*policy, pggpm_observations + k * obs_dim, &a);
     sink += a;
   }
-  const std::uint32_t t1 = syst_cvr;
-  const std::uint32_t ticks = (t0 - t1) & 0xFFFFFFu;
+  const std::uint32_t ticks = timer.lap();
 
   // Reported pass: the same inferences, each action's bits.
   std::uint64_t checksum = 14695981039346656037ull;
@@ -121,11 +111,15 @@ int firmware::run() {
   firmware::Line().str("checksum ").hex(checksum, 16).str(" over ").dec(count).str(" actions").print();
   firmware::Line()
       .str("instructions per inference: ")
-      .dec(ticks * kInstructionsPerTick / count)
+      .dec(ticks * firmware::SysTick::kInstructionsPerTick / count)
       .str(" (qemu -icount shift=0, SysTick ticks x ")
-      .dec(kInstructionsPerTick)
+      .dec(firmware::SysTick::kInstructionsPerTick)
       .str(", loop included)")
       .print();
+  if (bits(sink) != bits(check)) return 1;  // the two passes agree
+#ifdef PGGPM_M4_GP
+  if (firmware::run_gp() != 0) return 1;
+#endif
   firmware::Line().str("stack used: ").dec(firmware::stack_used()).str(" bytes").print();
-  return bits(sink) == bits(check) ? 0 : 1;  // the two passes agree
+  return 0;
 }
