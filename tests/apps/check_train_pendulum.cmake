@@ -12,6 +12,9 @@
 #               and resumed, and one stopped by SIGINT (exit 130) and resumed: the CSV
 #               (without wall_seconds), the policies and summary.json (without its wall
 #               times) must be byte-identical
+#   -DMODE=compare -DA=<dir> -DB=<dir>
+#               the two run directories hold the same results (as in resume; used by
+#               tools/soak_resume.sh)
 #   -DMODE=directory -DEXE=... -DOUT=... -DFLOCK=... [-DFIT=<fit_pendulum_model>]
 #               the run directory's rules: a directory locked by another process is
 #               refused (flock(1) holds the lock), a non-empty one is refused without
@@ -197,6 +200,9 @@ elseif(MODE STREQUAL "resume")
   if(ck STREQUAL "")
     message(FATAL_ERROR "the killed run left no checkpoint")
   endif()
+  # A writer killed between creating and renaming its temporary file leaves it behind
+  # (with --jobs 2 the kill can land there): --resume removes it.
+  file(WRITE "${OUT}/killed/checkpoints/pggpm-seed3.ckpt.tmp.999999.1" "half a checkpoint")
   run_tp(rc err ENV PGGPM_TEST_KILL_AFTER_CHECKPOINT=2 ARGS ${r} --jobs 2 --checkpoint_every 1 --resume --out "${OUT}/killed")
   if(rc EQUAL 0)
     message(FATAL_ERROR "the resumed run to kill again was not killed:\n${err}")
@@ -221,6 +227,8 @@ elseif(MODE STREQUAL "resume")
     message(FATAL_ERROR "--resume after SIGINT failed (${rc}):\n${err}")
   endif()
   expect_same_results("${OUT}/full" "${OUT}/sigint" "SIGINT + --resume")
+elseif(MODE STREQUAL "compare")
+  expect_same_results("${A}" "${B}" "${A} against ${B}")
 elseif(MODE STREQUAL "directory")
   file(REMOVE_RECURSE "${OUT}")
   set(r ${small} --episodes 1 --algo ddpg --seeds 0)
