@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
     const std::string raw = pggpm::io::read_file(argv[1]);
     const std::size_t record = sizeof(float) * kTransitionFloats;
     if (raw.empty() || raw.size() % record != 0) {
-      std::fprintf(stderr, "pggpm_compare_gp: %s: %zu bytes is not a whole number of %zu-byte transitions\n",
-                   argv[1], raw.size(), record);
+      std::fprintf(stderr, "pggpm_compare_gp: %s: %zu bytes is not a whole number of %zu-byte transitions\n", argv[1],
+                   raw.size(), record);
       return 1;
     }
     std::vector<float> transitions(raw.size() / sizeof(float));
@@ -96,9 +96,10 @@ int main(int argc, char** argv) {
     double float_error = 0;
     for (std::size_t i = 0; i < exact.size(); ++i)
       float_error = std::max(float_error, std::fabs(reference[i] - exact[i]) / scale[i % kValues]);
-    std::printf("pggpm_compare_gp: this build's float model against the same in double: largest relative "
-                "difference %.3g\n",
-                float_error);
+    std::printf(
+        "pggpm_compare_gp: this build's float model against the same in double: largest relative "
+        "difference %.3g\n",
+        float_error);
 
     std::vector<int> seen(count, 0);
     std::vector<float> got(reference.size());
@@ -109,15 +110,16 @@ int main(int argc, char** argv) {
       unsigned long long k = 0;
       std::uint32_t b[kValues] = {0, 0, 0, 0};
       unsigned long m = 0, n[4] = {0, 0, 0, 0};
-      if (std::sscanf(line.c_str(), "gp basis %lu added %lu projected %lu discarded %lu replaced %lu", &m, &n[0],
-                      &n[1], &n[2], &n[3]) == 5) {
+      if (std::sscanf(line.c_str(), "gp basis %lu added %lu projected %lu discarded %lu replaced %lu", &m, &n[0], &n[1],
+                      &n[2], &n[3]) == 5) {
         summary = true;
         summary_ok = m == static_cast<unsigned long>(gp->size());
         for (int i = 0; i < 4; ++i) summary_ok = summary_ok && n[i] == tally.outcomes[i];
-        std::printf("pggpm_compare_gp: basis %lu (here %lld), added %lu projected %lu discarded %lu replaced %lu "
-                    "(here %u %u %u %u)\n",
-                    m, static_cast<long long>(gp->size()), n[0], n[1], n[2], n[3], tally.outcomes[0],
-                    tally.outcomes[1], tally.outcomes[2], tally.outcomes[3]);
+        std::printf(
+            "pggpm_compare_gp: basis %lu (here %lld), added %lu projected %lu discarded %lu replaced %lu "
+            "(here %u %u %u %u)\n",
+            m, static_cast<long long>(gp->size()), n[0], n[1], n[2], n[3], tally.outcomes[0], tally.outcomes[1],
+            tally.outcomes[2], tally.outcomes[3]);
         continue;
       }
       if (std::sscanf(line.c_str(), "g %llu %" SCNx32 " %" SCNx32 " %" SCNx32 " %" SCNx32, &k, &b[0], &b[1], &b[2],

@@ -79,8 +79,8 @@ __attribute__((noinline)) float predict_one(const TransitionGP& gp, std::uint32_
 
 int firmware::run_gp() {
   pggpm::set_error_handler(&on_error);
-  const auto count = static_cast<std::uint32_t>((pggpm_transitions_end - pggpm_transitions) /
-                                                pggpm::embedded::kTransitionFloats);
+  const auto count =
+      static_cast<std::uint32_t>((pggpm_transitions_end - pggpm_transitions) / pggpm::embedded::kTransitionFloats);
   const std::uint32_t adds = count < pggpm::embedded::kGPAdds ? count : pggpm::embedded::kGPAdds;
   auto* gp = new (g_gp_storage)
       TransitionGP(pggpm::embedded::transition_gp_settings(), pggpm::embedded::transition_gp_kernel());
