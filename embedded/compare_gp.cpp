@@ -32,6 +32,12 @@
 namespace {
 constexpr int kValues = 4;  // mean (3) and latent variance per prediction
 
+std::uint32_t bits(float v) {
+  std::uint32_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
 // Adds the first `adds` transitions, then appends every prediction (mean, latent
 // variance) to `out`.
 template <class GP, class T>
@@ -146,7 +152,7 @@ int main(int argc, char** argv) {
       bool identical = true;
       for (int v = 0; v < kValues; ++v) {
         const std::size_t i = std::size_t{k} * kValues + static_cast<std::size_t>(v);
-        identical = identical && std::memcmp(&got[i], &reference[i], sizeof(float)) == 0;
+        identical = identical && bits(got[i]) == bits(reference[i]);
         const double diff = std::fabs(static_cast<double>(got[i]) - reference[i]);
         if (!(diff <= tolerance * scale[v])) ++bad;
         if (!(diff / scale[v] <= worst[v])) worst[v] = diff / scale[v];
