@@ -256,9 +256,6 @@ TEST(BadValue, AReplayBufferRefusesAValueItsScalarCannotHold) {
 }
 
 TEST(BadValue, AReplayCapacityTooLargeToAllocateIsAnError) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "AddressSanitizer aborts on a failed allocation instead of returning null";
-#endif
   try {
     rl::ReplayBuffer<float> b(3, 1, std::int64_t{1} << 50);  // 36 PB
     FAIL();

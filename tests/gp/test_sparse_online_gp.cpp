@@ -14,6 +14,7 @@
 
 #include "gp_reference.hpp"
 #include "pggpm/io/binary.hpp"
+#include "sanitizers.hpp"
 
 namespace {
 
@@ -480,13 +481,7 @@ TEST(SparseOnlineGPPolicy, BudgetIsBoundedByTheMemoryItNeedsBeforeAllocating) {
 }
 
 TEST(SparseOnlineGPPolicy, FailedAllocationBecomesAnError) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-  GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
-#endif
-#endif
+  if (PGGPM_TEST_UNDER_ASAN) GTEST_SKIP() << "AddressSanitizer reserves the address space this test limits";
   EXPECT_EXIT(allocate_beyond_the_address_space_limit(), ::testing::ExitedWithCode(3),
               "out of memory allocating a model of budget 20000");
 }

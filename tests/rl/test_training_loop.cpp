@@ -6,6 +6,7 @@
 
 #include "model/pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
+#include "sanitizers.hpp"
 
 namespace pggpm::rl {
 namespace {
@@ -242,9 +243,8 @@ TEST(TrainingLoop, ComparisonPresetGivesBothAlgorithmsTheSameAgent) {
 }
 
 TEST(TrainingLoop, SmokeRunLearns) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "a learning check: it runs in the release suite (minutes under the sanitizers)";
-#endif
+  if (PGGPM_TEST_UNDER_ASAN)
+    GTEST_SKIP() << "a learning check: it runs in the release suite (minutes under the sanitizers)";
   DDPGConfig c;
   c.actor_hidden = {128, 128};
   c.critic_hidden = {128, 128};
