@@ -103,8 +103,10 @@ if(PGGPM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# Every public header compiles on its own, under our warnings (part of the test build).
-if(PGGPM_BUILD_TESTS)
+# Every public header compiles on its own, under our warnings (part of the test build;
+# the sanitizer builds turn it off: it only compiles).
+option(PGGPM_HEADER_CHECK "Build pggpm_headers_selfcontained (each public header alone)" ${PGGPM_BUILD_TESTS})
+if(PGGPM_BUILD_TESTS AND PGGPM_HEADER_CHECK)
   include(cmake/pggpmHeaderCheck.cmake)
   pggpm_add_header_check(pggpm_headers_selfcontained ${CMAKE_CURRENT_SOURCE_DIR}/include
                          pggpm::pggpm pggpm_build_flags)
