@@ -13,8 +13,10 @@
 #   test_core_rng_numpy                 PCG64 and NumPy seeding, bit for bit
 #   test_gp_sparse_online_gp            the GP against exact solves (float and double)
 #   test_gp_cholesky                    the GP's factor updates against fresh factorisations
-# Left out, to fit the time box: the other core, io, envs and gp programs (integer and
-# parsing code, GP wrappers the programs above already cover, and test_gp_no_malloc,
+#   test_gp_kernel                      the kernel, its gradients against central differences
+#   test_gp_transition_reward_gp        the transition and reward GPs, their scaling and records
+# Left out, to fit the time box: the other core, io and envs programs (integer and
+# parsing code), and test_gp_no_malloc,
 # whose many model types take as long to compile as the GP suite; the Cortex-M4F image's
 # no-heap link covers the GP's add and predict), the RL and apps suites and the
 # benchmarks, which stay on x86-64.
@@ -45,6 +47,8 @@ programs=(
   nn/test_nn_frozen_policy_no_exceptions
   nn/test_nn_mlp
   gp/test_gp_cholesky
+  gp/test_gp_kernel
+  gp/test_gp_transition_reward_gp
   envs/test_envs_pendulum_replay
   core/test_core_rng_numpy
 )
@@ -69,7 +73,9 @@ done
 cmake --build "$build/pggpm" -j2 --target "${targets[@]}"
 echo "test_arm64: built in $(( $(date +%s) - start )) s"
 
-# run_one <dir/program[:filter]>: runs one program under qemu, its log in $build/<program>.log.
+# run_one <dir/program[:filter]>: runs one program under qemu, its log in $build/<program>.log;
+# a program that fails leaves $build/<program>.failed (read after all have run, so that no
+# result depends on the order in which the background jobs are reaped).
 run_one() {
   local exe=${1%%:*} filter=${1#*:} args=(--gtest_brief=1) t0
   [[ $filter == "$1" ]] || args+=("--gtest_filter=$filter")
@@ -80,20 +86,19 @@ run_one() {
   else
     echo "test_arm64: $name FAILED ($(( $(date +%s) - t0 )) s):"
     tail -n 40 "$build/$name.log"
-    return 1
+    touch "$build/$name.failed"
   fi
 }
-fail=0
-pids=()
+rm -f "$build"/*.failed
 for p in "${programs[@]}"; do
-  if (( ${#pids[@]} == 2 )); then
-    wait -n || fail=1
-    for i in "${!pids[@]}"; do kill -0 "${pids[$i]}" 2>/dev/null || unset 'pids[i]'; done
-    pids=("${pids[@]}")
-  fi
+  while (( $(jobs -rp | wc -l) >= 2 )); do wait -n || true; done
   run_one "$p" &
-  pids+=($!)
 done
-for pid in "${pids[@]}"; do wait "$pid" || fail=1; done
+wait
+fail=0
+for p in "${programs[@]}"; do
+  exe=${p%%:*}
+  if [[ -e $build/${exe#*/}.failed ]]; then fail=1; fi
+done
 echo "test_arm64: finished in $(( $(date +%s) - start )) s"
 exit $fail
