@@ -243,8 +243,7 @@ class DDPG {
     auto input = critic_input_.leftCols(n);
     const auto next_action = target_actor_.forward(batch.next_observations);
     input.topRows(observation_dim_) = batch.next_observations;
-    if (config_.normalized_critic_actions) input.bottomRows(action_dim_) = next_action;
-    else input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * next_action).colwise() + action_center_;
+    set_critic_actions_from_tanh(next_action, input);
     const auto q_next = target_critic_.forward(input);
     const Scalar gamma = static_cast<Scalar>(config_.gamma);
     targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array();
@@ -283,8 +282,7 @@ class DDPG {
     const auto tanh_out = actor_.forward(observations);
     auto input = critic_input_.leftCols(n);
     input.topRows(observation_dim_) = observations;
-    if (config_.normalized_critic_actions) input.bottomRows(action_dim_) = tanh_out;
-    else input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * tanh_out).colwise() + action_center_;
+    set_critic_actions_from_tanh(tanh_out, input);
     const auto q = critic_.forward(input);
     const double loss = -static_cast<double>(q.sum()) / static_cast<double>(n);
     auto dloss_dq = dloss_dq_.leftCols(n);
@@ -412,6 +410,14 @@ class DDPG {
                  "actions)",
                  static_cast<long long>(observation_dim_), static_cast<long long>(action_dim_));
     return n;
+  }
+
+  /// The critic input's action rows from the actor's tanh output t: u(a) = t when the
+  /// critic sees normalized actions, else a = c + h ⊙ t.
+  template <class T, class Input>
+  void set_critic_actions_from_tanh(const T& t, Input& input) const {
+    if (config_.normalized_critic_actions) input.bottomRows(action_dim_) = t;
+    else input.bottomRows(action_dim_) = (action_scale_.asDiagonal() * t).colwise() + action_center_;
   }
 
   DDPGConfig config_;
