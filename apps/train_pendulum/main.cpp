@@ -217,6 +217,12 @@ EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double eval
   return row;
 }
 
+/// Removes a finished run's checkpoint, if it is there.
+void remove_checkpoint(const std::string& ckpt) {
+  if (pggpm::apps::path_exists(ckpt) && ::unlink(ckpt.c_str()) != 0)
+    throw std::runtime_error("cannot remove '" + ckpt + "': " + std::strerror(errno));
+}
+
 /// One (algorithm, seed) run: streams its rows to runs/<stem>.csv as each episode ends,
 /// checkpoints every checkpoint_every episodes (and on SIGINT), writes
 /// policies/<stem>.pggpm when it ends. With resume, continues from its checkpoint (or
@@ -229,6 +235,8 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   const auto episodes = static_cast<std::uint64_t>(s.episodes);
   RunResult result;
   if (c.resume && pggpm::apps::path_exists(policy_path)) {  // finished before
+    // A kill between writing the policy and removing the checkpoint leaves the latter.
+    remove_checkpoint(ckpt);
     result.rows = read_rows(csv, spec, episodes);
     result.status = RunStatus::kDone;
     c.progress.message(run_name(spec) + "  already done");
@@ -295,8 +303,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   }
   const auto policy = pggpm::nn::freeze(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
   pggpm::io::write_file_atomic(policy_path, pggpm::nn::save_policy(policy));
-  if (pggpm::apps::path_exists(ckpt) && ::unlink(ckpt.c_str()) != 0)
-    throw std::runtime_error("cannot remove '" + ckpt + "': " + std::strerror(errno));
+  remove_checkpoint(ckpt);
   c.progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
   result.status = RunStatus::kDone;
   return result;

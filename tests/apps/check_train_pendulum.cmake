@@ -237,6 +237,14 @@ elseif(MODE STREQUAL "resume")
   if(NOT ck STREQUAL "")
     message(FATAL_ERROR "finished runs left checkpoints: ${ck}")
   endif()
+  # A kill between a run's policy and the removal of its checkpoint leaves the checkpoint
+  # of a finished run (with --jobs 2 the kill can land there): --resume removes it.
+  file(WRITE "${OUT}/killed/checkpoints/ddpg-seed0.ckpt" "a finished run's checkpoint")
+  run_tp(rc err ARGS ${r} --jobs 2 --checkpoint_every 1 --resume --out "${OUT}/killed")
+  if(NOT rc EQUAL 0 OR NOT err MATCHES "already done" OR EXISTS "${OUT}/killed/checkpoints/ddpg-seed0.ckpt")
+    message(FATAL_ERROR "--resume of finished runs failed or kept a stale checkpoint (${rc}):\n${err}")
+  endif()
+  expect_same_results("${OUT}/full" "${OUT}/killed" "--resume of finished runs")
   # SIGINT after the 2nd episode (one job): the episode ends, every run checkpoints, exit 130.
   run_tp(rc err ENV PGGPM_TEST_SIGINT_AFTER_EPISODE=2 ARGS ${r} --jobs 1 --out "${OUT}/sigint")
   expect_failure("${rc}" "${err}" 130 "interrupted" "SIGINT")
