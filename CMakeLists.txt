@@ -45,6 +45,17 @@ if(NOT TARGET Eigen3::Eigen)
   endif()
 endif()
 
+# LBFGSpp (header-only, on Eigen): the optimiser of gp/hyperparameter_fit.hpp. Its headers
+# (LBFGSB.h, LBFGSpp/) are searched like any include; a cross build that does not find
+# them still builds everything that does not include that header.
+find_path(PGGPM_LBFGSPP_INCLUDE_DIR LBFGSB.h DOC "directory holding LBFGSpp's LBFGSB.h")
+if(NOT PGGPM_LBFGSPP_INCLUDE_DIR AND NOT CMAKE_CROSSCOMPILING)
+  message(FATAL_ERROR
+    "pggpm needs LBFGSpp (its LBFGSB.h) and did not find it. Install it (Debian: apt-get "
+    "install liblbfgspp-dev, or tools/setup.sh) or point CMake at it with "
+    "-DPGGPM_LBFGSPP_INCLUDE_DIR=<dir holding LBFGSB.h>.")
+endif()
+
 # ---------------------------------------------------------------------------------------
 # The library: header-only, INTERFACE, the same name in-tree and installed.
 add_library(pggpm INTERFACE)
@@ -54,6 +65,9 @@ target_include_directories(pggpm INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pggpm INTERFACE Eigen3::Eigen)
+if(PGGPM_LBFGSPP_INCLUDE_DIR)
+  target_include_directories(pggpm SYSTEM INTERFACE $<BUILD_INTERFACE:${PGGPM_LBFGSPP_INCLUDE_DIR}>)
+endif()
 
 # ---------------------------------------------------------------------------------------
 # Flags for our own executables only (never attached to the exported target).

@@ -15,6 +15,7 @@ packages=(
   ninja-build
   pkg-config
   libeigen3-dev
+  liblbfgspp-dev      # gp/hyperparameter_fit.hpp (header-only L-BFGS-B)
   libbox2d-dev
   googletest
   libgtest-dev
