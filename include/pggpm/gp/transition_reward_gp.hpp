@@ -10,6 +10,7 @@
 // reward instead of the reward GP are the algorithm's choices, not this class's.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -41,6 +42,33 @@ struct TransitionRewardGPConfig {
   ScalingSource target_scaling = ScalingSource::kNone;
   Eigen::VectorXd target_low, target_high;
   double reward_low = -1.0, reward_high = 1.0;
+
+  /// Learn each GP's kernel (α, length-scales) and noise σn² by maximising the log
+  /// marginal likelihood of the transitions seen (docs/spec.md §4.9), at the first fit and
+  /// whenever the data has grown by relearn_growth since; the GPs are then rebuilt from
+  /// the stored transitions. rl::GPRolloutModel does it; this class only holds the fields
+  /// and gives the data in the GPs' units (model_units()). Off by default.
+  bool learn_hyperparameters = false;
+  /// Largest number of transitions the likelihood is evaluated on (an evenly strided
+  /// subset of those stored): its cost is O(n³) per evaluation.
+  Eigen::Index hyperparameter_subset = 400;
+  /// Re-learn when the transitions seen have grown by this factor since the last learning.
+  double relearn_growth = 2.0;
+  /// Real transitions kept for re-learning and rebuilding (the most recent ones).
+  Eigen::Index hyperparameter_history = 20000;
+
+  /// Checks the hyper-parameter learning fields (the GP fields are SparseOnlineGP's).
+  void validate_learning() const {
+    PGGPM_ENSURE(hyperparameter_subset >= 10 && hyperparameter_subset <= 5000,
+                 "TransitionRewardGPConfig.hyperparameter_subset must be in [10, 5000] (got %lld)",
+                 static_cast<long long>(hyperparameter_subset));
+    PGGPM_ENSURE(std::isfinite(relearn_growth) && relearn_growth > 1 && relearn_growth <= 1e6,
+                 "TransitionRewardGPConfig.relearn_growth must be in (1, 1e6] (got %g)", relearn_growth);
+    PGGPM_ENSURE(hyperparameter_history >= hyperparameter_subset && hyperparameter_history <= 10000000,
+                 "TransitionRewardGPConfig.hyperparameter_history must be in [hyperparameter_subset = %lld, 1e7] "
+                 "(got %lld)",
+                 static_cast<long long>(hyperparameter_subset), static_cast<long long>(hyperparameter_history));
+  }
 };
 
 template <int StateDim, int ActionDim, class Scalar = double>
@@ -79,6 +107,7 @@ class TransitionRewardGP {
     PGGPM_ENSURE(static_cast<unsigned>(config.target) <= 1 && static_cast<unsigned>(config.input_scaling) <= 2 &&
                      static_cast<unsigned>(config.target_scaling) <= 2,
                  "TransitionRewardGP: unknown target or scaling option");
+    config.validate_learning();
     if (config.input_scaling == ScalingSource::kBounds) {
       PGGPM_ENSURE(config.input_low.size() == state_dim + action_dim,
                    "TransitionRewardGP: input bounds need %lld entries, got %lld",
@@ -133,12 +162,7 @@ class TransitionRewardGP {
         "TransitionRewardGP::add: state %lld, action %lld, next state %lld entries (expected %lld, %lld, %lld)",
         static_cast<long long>(s.size()), static_cast<long long>(a.size()), static_cast<long long>(next.size()),
         static_cast<long long>(state_dim()), static_cast<long long>(action_dim()), static_cast<long long>(state_dim()));
-    scaled_input(s, a);
-    y_ = next;
-    if (config_.target == TransitionTarget::kDelta) y_ -= s;
-    target_scaling_.to_scaled(y_, y_);
-    r_[0] = r;
-    reward_scaling_.to_scaled(r_, r_);
+    to_model_units(s, a, r, next);
     transition_.validate_sample(x_, y_);
     reward_.validate_sample(x_, r_);
     return {transition_.add(x_, y_), reward_.add(x_, r_)};
@@ -155,6 +179,26 @@ class TransitionRewardGP {
     for (Eigen::Index i = 0; i < states.cols(); ++i)
       failed += add(states.col(i), actions.col(i), rewards[i], next_states.col(i)).refactorization_failed() ? 1 : 0;
     return failed;
+  }
+
+  /// A batch in the GPs' own units, as add() gives it to them: scaled inputs x (d × n),
+  /// transition targets (S × n: s' or Δs, scaled) and reward targets (1 × n, scaled). The
+  /// data the marginal likelihood of each GP is evaluated on (gp/marginal_likelihood.hpp).
+  void model_units(const Eigen::Ref<const StateBatch>& states, const Eigen::Ref<const ActionBatch>& actions,
+                   const Eigen::Ref<const Vector>& rewards, const Eigen::Ref<const StateBatch>& next_states,
+                   Eigen::MatrixXd& inputs, Eigen::MatrixXd& transition_targets, Eigen::MatrixXd& reward_targets) const {
+    check_batch(states, actions, next_states, rewards.size(), "model_units");
+    PGGPM_ENSURE(frozen_, "TransitionRewardGP::model_units: statistics scaling is not frozen yet");
+    const Eigen::Index n = states.cols();
+    inputs.resize(input_dim(), n);
+    transition_targets.resize(state_dim(), n);
+    reward_targets.resize(1, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      to_model_units(states.col(i), actions.col(i), rewards[i], next_states.col(i));
+      inputs.col(i) = x_.template cast<double>();
+      transition_targets.col(i) = y_.template cast<double>();
+      reward_targets(0, i) = static_cast<double>(r_[0]);
+    }
   }
 
   /// Next-state mean and latent variance per entry, reward mean and latent variance, for
@@ -242,6 +286,17 @@ class TransitionRewardGP {
     x_.head(state_dim()) = s;
     x_.tail(action_dim()) = a;
     input_scaling_.to_scaled(x_, x_);
+  }
+
+  // x_, y_, r_ ← the transition in the GPs' units (scaled input, target and reward).
+  template <class S, class A, class N>
+  void to_model_units(const S& s, const A& a, Scalar r, const N& next) const {
+    scaled_input(s, a);
+    y_ = next;
+    if (config_.target == TransitionTarget::kDelta) y_ -= s;
+    target_scaling_.to_scaled(y_, y_);
+    r_[0] = r;
+    reward_scaling_.to_scaled(r_, r_);
   }
 
   template <class S, class A, class N>

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/rl/model/augmentation.hpp"
@@ -94,6 +96,129 @@ TEST(GPRolloutModel, LearnsPendulumThroughModelAugmentationAndRollsOutAccurately
   copy.load(acc.save());
   EXPECT_EQ(copy.save(), acc.save());
   EXPECT_EQ(copy.transition_basis_size(), acc.transition_basis_size());
+}
+
+// Hyper-parameters learned from data: when each learning happens, what it finds, that the
+// rebuilt GPs are the GPs built with the learned values from the same transitions, and
+// that a run saved and resumed mid-way goes on bit for bit.
+Model learning_model() {
+  gp::TransitionRewardGPConfig c;
+  c.target = gp::TransitionTarget::kDelta;
+  c.learn_hyperparameters = true;
+  c.hyperparameter_subset = 150;
+  c.relearn_growth = 2;
+  c.transition.kernel.length_scales = Eigen::VectorXd::Constant(4, 7.0);  // ARD from the paper's l = 7
+  c.reward.kernel.length_scales = Eigen::VectorXd::Constant(4, 4.0);
+  return Model(c, 64);
+}
+
+using Augmentation = ModelAugmentation<Pendulum, Model>;
+
+Augmentation learning_augmentation(std::uint64_t seed) {
+  ModelAugmentationConfig c;
+  c.model_buffer_size = 100;
+  c.fit_at_episode_end = false;
+  c.rollout_batch = 16;
+  c.rollout.known_reward = false;
+  const Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -2), high = Eigen::VectorXd::Constant(1, 2);
+  return Augmentation(c, learning_model(), low, high, Pcg64(seed));
+}
+
+// Random-action Pendulum steps [from, to) into the component, a rollout after every fit.
+void drive(Augmentation& acc, ReplayBuffer<float>& real, int from, int to) {
+  Pendulum env;
+  Pcg64 rng(SeedSequence(3, {static_cast<std::uint32_t>(from)}));
+  Pendulum::Observation s = env.reset(static_cast<std::uint64_t>(from));
+  for (int t = from; t < to; ++t) {
+    const Pendulum::Action a(rng.uniform(-2, 2));
+    const auto r = env.step(a);
+    real.add(s, a, r.reward, r.observation, false);
+    if (acc.on_real_transition(s, a, r.reward, r.observation)) acc.rollout_now(Policy{}, real);
+    s = r.done() ? env.reset() : r.observation;
+  }
+}
+
+TEST(GPRolloutModel, LearnsHyperparametersWhenTheDataHasGrownAndRebuildsFromIt) {
+  Augmentation acc = learning_augmentation(1);
+  ReplayBuffer<float> real(3, 1, 10000);
+  const gp::SquaredExponentialConfig start = acc.model().transition().kernel().config();
+  std::vector<std::uint64_t> learned_at;
+  for (int block = 0; block < 8; ++block) {  // 8 fits of 100: learning at 100, 200, 400, 800
+    drive(acc, real, block * 100, block * 100 + 100);
+    if (learned_at.empty() || acc.model().learning_stats().learned_at != learned_at.back())
+      learned_at.push_back(acc.model().learning_stats().learned_at);
+  }
+  EXPECT_EQ(learned_at, (std::vector<std::uint64_t>{100, 200, 400, 800}));
+  const auto& st = acc.model().learning_stats();
+  EXPECT_EQ(st.learnings, 4u);
+  EXPECT_GT(st.transition_learned, st.transition_initial);
+  EXPECT_GT(st.reward_learned, st.reward_initial);
+  const gp::SquaredExponentialConfig learned = acc.model().transition().kernel().config();
+  ASSERT_EQ(learned.length_scales.size(), 4);
+  EXPECT_NE(learned.length_scales, start.length_scales);
+  EXPECT_EQ(acc.model().stored_transitions().size(), 800);
+
+  // The GP pair is the one built with the learned settings from the 800 transitions in order.
+  gp::TransitionRewardGPConfig c = acc.model().gp().config();
+  c.transition = acc.model().transition().config();
+  c.reward = acc.model().reward().config();
+  Model::GP fresh(c);
+  const auto& h = acc.model().stored_transitions();
+  for (Eigen::Index k = 0; k < h.size(); ++k) fresh.add(h.observation(k), h.action(k), h.reward(k), h.next_observation(k));
+  EXPECT_EQ(fresh.save(), acc.model().gp().save());
+  // The held-out error of the learned model on the last fit's 100 new transitions.
+  EXPECT_LT(acc.stats().holdout_observation_mse, 1e-2);
+}
+
+TEST(GPRolloutModel, ASavedRunWithLearningResumesBitForBit) {
+  Augmentation a = learning_augmentation(5), b = learning_augmentation(5);
+  ReplayBuffer<float> real_a(3, 1, 10000), real_b(3, 1, 10000);
+  drive(a, real_a, 0, 300);  // learned at 100 and 200; the next learning is due at 400
+  drive(b, real_b, 0, 300);
+  Augmentation resumed = learning_augmentation(77);
+  resumed.load(a.save());
+  EXPECT_EQ(resumed.save(), a.save());
+  ReplayBuffer<float> real_r = real_a;
+  drive(resumed, real_r, 300, 500);
+  drive(b, real_b, 300, 500);
+  EXPECT_EQ(resumed.model().learning_stats().learned_at, 400u);
+  EXPECT_EQ(resumed.save(), b.save());
+}
+
+TEST(GPRolloutModel, ABareGPPairRecordLoadsOnlyWithoutLearning) {
+  Model plain = make_model();
+  plain.add(Eigen::Vector3d(1, 0, 0.5), Eigen::VectorXd::Constant(1, 0.3), -0.2, Eigen::Vector3d(0.99, 0.1, 0.6));
+  const std::string bare = plain.gp().save();  // what GPRolloutModel::save() wrote before "GPRM"
+  Model loaded = make_model();
+  loaded.load(bare);
+  EXPECT_EQ(loaded.gp().save(), bare);
+  Model learning = learning_model();
+  try {
+    learning.load(bare);
+    ADD_FAILURE() << "a bare record loaded into a learning model";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("learn_hyperparameters = false"), std::string::npos) << e.what();
+  }
+  try {
+    learning.load(plain.save());
+    ADD_FAILURE() << "a record without learning loaded into a learning model";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stored with learn_hyperparameters = false"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(learning.empty());
+}
+
+TEST(GPRolloutModel, BadLearningSettingsAreRefused) {
+  gp::TransitionRewardGPConfig c;
+  c.learn_hyperparameters = true;
+  c.hyperparameter_subset = 5;
+  EXPECT_THROW(Model(c, 8), Error);
+  c.hyperparameter_subset = 300;
+  c.relearn_growth = 1.0;
+  EXPECT_THROW(Model(c, 8), Error);
+  c.relearn_growth = 2.0;
+  c.hyperparameter_history = 100;
+  EXPECT_THROW(Model(c, 8), Error);
 }
 
 // The guard must be live in this build, or the rollout check above proves nothing.
