@@ -42,8 +42,8 @@ def main():
     args = ap.parse_args()
     out = args.out or os.path.splitext(args.csv)[0]
     data = load(args.csv)
-    settings = sorted({s for s, _ in data}, key=lambda s: ["paper", "default", "best"].index(s)
-                      if s in ("paper", "default", "best") else 99)
+    order = ["paper", "default", "best", "learned"]
+    settings = sorted({s for s, _ in data}, key=lambda s: order.index(s) if s in order else 99)
     summary_path = os.path.join(os.path.dirname(args.csv), "model_fit_summary.json")
     exact = None
     if os.path.exists(summary_path):

@@ -12,10 +12,17 @@
 //            mode, projected updates).
 //   best     Δ-state targets, inputs scaled by the environment's bounds, targets by
 //            frozen statistics, ARD length-scales; reward on [θ, θ̇, u] with θ = atan2.
+//   learned  best's model, inputs and targets, with each GP's kernel (α, ARD length-scales)
+//            and noise learned from the run's first --learn-samples training transitions
+//            by maximising the log marginal likelihood (gp/hyperparameter_fit.hpp) from
+//            α = 1, l = 1, σn² = 1e-2 (in scaled units); ν and budgets as best. Also
+//            reports the exact GP with best's and with the learned kernel on all training
+//            points in the same units, the learned values and the fit's wall time.
 // It also fits an exact GP (dense Cholesky) with the paper/default kernel on all training
 // points of each run and reports the ratios in <out>/model_fit_summary.json.
 //
 //   fit_pendulum_model --runs 5 --samples 2000 --every 20 --out out/model_fit
+//   fit_pendulum_model --settings best learned --runs 5 --samples 2000 --out out/model_fit_learned
 //   python3 tools/plot_model_fit.py out/model_fit/model_fit.csv
 
 #include <CLI/CLI.hpp>
@@ -27,6 +34,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app_main.hpp"
@@ -34,6 +42,7 @@
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/pendulum.hpp"
+#include "pggpm/gp/hyperparameter_fit.hpp"
 #include "pggpm/gp/sparse_online_gp.hpp"
 #include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/io/file.hpp"
@@ -100,6 +109,19 @@ Eigen::MatrixXd exact_gp(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, con
   return (gram(T, X) * W).transpose();
 }
 
+// The same with an ARD kernel (gp/kernel.hpp's, columns of X and T are points).
+Eigen::MatrixXd exact_gp(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const Eigen::MatrixXd& T,
+                         const gp::SquaredExponentialConfig& kernel_config, double noise) {
+  const gp::SquaredExponentialKernel<Eigen::Dynamic> kernel(kernel_config, X.rows());
+  const Eigen::MatrixXd P = X.transpose();
+  Eigen::MatrixXd K = kernel.gram(P);
+  K.diagonal().array() += noise;
+  const Eigen::MatrixXd W = K.llt().solve(Y.transpose());
+  Eigen::MatrixXd Kt(X.cols(), T.cols());
+  for (Eigen::Index j = 0; j < T.cols(); ++j) kernel.column(P, T.col(j), Kt.col(j));
+  return (Kt.transpose() * W).transpose();
+}
+
 struct Row {
   std::string setting;
   int run;
@@ -131,37 +153,53 @@ SparseOnlineGPConfig paper_config(double l, Eigen::Index budget, bool literal) {
   return c;
 }
 
-// One setting on one run: the paper's and the default settings use SparseOnlineGP on raw
-// inputs and next-state targets; "best" uses TransitionRewardGP (Δ, scaling, ARD) for the
-// transition and an angle-input reward GP.
-template <class Record>
-void run_setting(const std::string& name, const Settings& cfg, const Transitions& train, const Transitions& test,
-                 Eigen::Index every, int run, Record&& record) {
-  const bool best = name == "best";
-  const Eigen::Index n = train.s.cols(), nt = test.s.cols();
-  const Eigen::MatrixXd Xr = raw_inputs(train), Tr = raw_inputs(test);
-  const Eigen::MatrixXd Xa = angle_inputs(train), Ta = angle_inputs(test);
-
+// best's transition model: Δ targets, inputs scaled by the environment's bounds, targets by
+// statistics frozen from the first 100 training transitions ("when fitting starts").
+gp::TransitionRewardGP<3, 1> best_dynamics(const SparseOnlineGPConfig& transition, const Transitions& train) {
   gp::TransitionRewardGPConfig dc;
-  dc.transition = cfg.transition;
+  dc.transition = transition;
   dc.target = gp::TransitionTarget::kDelta;
   dc.input_scaling = gp::ScalingSource::kBounds;
   dc.input_low = (Eigen::VectorXd(4) << -1, -1, -8, -2).finished();
   dc.input_high = -dc.input_low;
   dc.target_scaling = gp::ScalingSource::kStatistics;
   gp::TransitionRewardGP<3, 1> dyn(dc);
-  if (best) {
-    // Statistics frozen from the first 100 transitions ("when fitting starts").
-    const Eigen::Index k = std::min<Eigen::Index>(100, n);
-    dyn.freeze_scaling(train.s.leftCols(k), train.a.leftCols(k), train.r.head(k), train.next.leftCols(k));
+  const Eigen::Index k = std::min<Eigen::Index>(100, train.s.cols());
+  dyn.freeze_scaling(train.s.leftCols(k), train.a.leftCols(k), train.r.head(k), train.next.leftCols(k));
+  return dyn;
+}
+
+// best's reward model units: inputs [θ/π, θ̇/8, u/2], target (r − mean)/sd of the first 100.
+struct RewardUnits {
+  Eigen::Vector3d scale{M_PI, 8.0, 2.0};
+  double mean = 0, sd = 1;
+  explicit RewardUnits(const Transitions& train) {
+    const Eigen::Index k = std::min<Eigen::Index>(100, train.r.size());
+    mean = train.r.head(k).mean();
+    sd = std::sqrt((train.r.head(k).array() - mean).square().mean());
   }
+  Eigen::MatrixXd inputs(const Transitions& t) const {
+    return (angle_inputs(t).array().colwise() / scale.array()).matrix();
+  }
+  Eigen::MatrixXd targets(const Transitions& t) const { return ((t.r.array() - mean) / sd).matrix().transpose(); }
+};
+
+// One setting on one run: the paper's and the default settings use SparseOnlineGP on raw
+// inputs and next-state targets; "best" and "learned" use TransitionRewardGP (Δ, scaling,
+// ARD) for the transition and an angle-input reward GP.
+template <class Record>
+void run_setting(const std::string& name, const Settings& cfg, const Transitions& train, const Transitions& test,
+                 Eigen::Index every, int run, Record&& record) {
+  const bool best = name == "best" || name == "learned";
+  const Eigen::Index n = train.s.cols(), nt = test.s.cols();
+  const Eigen::MatrixXd Xr = raw_inputs(train), Tr = raw_inputs(test);
+
+  gp::TransitionRewardGP<3, 1> dyn = best_dynamics(best ? cfg.transition : SparseOnlineGPConfig{}, train);
   gp::SparseOnlineGP<3, 1> tgp(cfg.transition);
   gp::SparseOnlineGP<3, 1, 1> rgp_raw(best ? SparseOnlineGPConfig{} : cfg.reward);
   gp::SparseOnlineGP<2, 1, 1> rgp_angle(best ? cfg.reward : SparseOnlineGPConfig{});
-  // Reward scaling for the angle model: [θ/π, θ̇/8, u/2], target (r − mean)/sd of the first 100.
-  const Eigen::Vector3d rscale(M_PI, 8.0, 2.0);
-  const double r_mean = train.r.head(std::min<Eigen::Index>(100, n)).mean();
-  const double r_sd = std::sqrt((train.r.head(std::min<Eigen::Index>(100, n)).array() - r_mean).square().mean());
+  const RewardUnits units(train);
+  const Eigen::MatrixXd Xa = units.inputs(train), Ta = units.inputs(test);
 
   double t_acc = 0, r_acc = 0;
   Eigen::MatrixXd pred(3, nt), var(3, nt);
@@ -176,9 +214,9 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
     }
     auto t1 = Clock::now();
     if (best) {
-      const Eigen::Vector3d x = Xa.col(i).cwiseQuotient(rscale);
+      const Eigen::Vector3d x = Xa.col(i);
       expect_usable(
-          rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - r_mean) / r_sd)).refactorization_failed(),
+          rgp_angle.add(x, Eigen::Matrix<double, 1, 1>((train.r[i] - units.mean) / units.sd)).refactorization_failed(),
           "reward");
     } else {
       expect_usable(rgp_raw.add(Xr.col(i), Eigen::Matrix<double, 1, 1>(train.r[i])).refactorization_failed(), "reward");
@@ -191,10 +229,10 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
     if (best) {
       dyn.predict(test.s, test.a, pred, var, rpred, rvar);
       for (Eigen::Index j = 0; j < nt; ++j) {
-        const Eigen::Vector3d x = Ta.col(j).cwiseQuotient(rscale);
+        const Eigen::Vector3d x = Ta.col(j);
         Eigen::Matrix<double, 1, 1> m;
         rgp_angle.predict(x, m);
-        rpred[j] = m[0] * r_sd + r_mean;
+        rpred[j] = m[0] * units.sd + units.mean;
       }
       bt = dyn.transition().size();
       br = rgp_angle.size();
@@ -213,10 +251,84 @@ void run_setting(const std::string& name, const Settings& cfg, const Transitions
   }
 }
 
+// learned: each GP's kernel and noise by type-II maximum likelihood on the first k
+// training transitions, in best's units, from α = 1, l = 1 (ARD), σn² = 1e-2.
+struct Learned {
+  Settings settings;
+  gp::HyperparameterFitResult transition, reward;
+  double seconds_transition = 0, seconds_reward = 0;
+};
+
+Learned learn_settings(const Settings& best, const Transitions& train, Eigen::Index k,
+                       const gp::HyperparameterFitConfig& fit) {
+  k = std::min(k, train.s.cols());
+  const gp::TransitionRewardGP<3, 1> dyn = best_dynamics(best.transition, train);
+  Eigen::MatrixXd X, Yt, Yr;
+  dyn.model_units(train.s.leftCols(k), train.a.leftCols(k), train.r.head(k), train.next.leftCols(k), X, Yt, Yr);
+  const RewardUnits units(train);
+  auto start = [](Eigen::Index d) {
+    gp::GPHyperparameters h;
+    h.kernel.signal_variance = 1.0;
+    h.kernel.length_scales = Eigen::VectorXd::Ones(d);
+    h.noise_variance = 1e-2;
+    return h;
+  };
+  Learned l{best, {}, {}, 0, 0};
+  auto t0 = Clock::now();
+  l.transition = gp::fit_hyperparameters(X, Yt, start(4), fit);
+  auto t1 = Clock::now();
+  l.reward = gp::fit_hyperparameters(units.inputs(train).leftCols(k), units.targets(train).leftCols(k), start(3), fit);
+  auto t2 = Clock::now();
+  l.seconds_transition = std::chrono::duration<double>(t1 - t0).count();
+  l.seconds_reward = std::chrono::duration<double>(t2 - t1).count();
+  PGGPM_ENSURE(l.transition.ok && l.reward.ok, "fit_pendulum_model: a hyper-parameter fit found no valid point");
+  l.settings.transition.kernel = l.transition.hyperparameters.kernel;
+  l.settings.transition.noise_variance = l.transition.hyperparameters.noise_variance;
+  l.settings.reward.kernel = l.reward.hyperparameters.kernel;
+  l.settings.reward.noise_variance = l.reward.hyperparameters.noise_variance;
+  return l;
+}
+
+// Exact GPs in best's units on all training points with a setting's kernels and noises:
+// held-out MSE per observation entry and of the reward.
+std::pair<Eigen::Vector3d, double> exact_in_best_units(const Settings& cfg, const Transitions& train,
+                                                       const Transitions& test) {
+  const gp::TransitionRewardGP<3, 1> dyn = best_dynamics(cfg.transition, train);
+  Eigen::MatrixXd X, Yt, Yr, T, Tt, Tr;
+  dyn.model_units(train.s, train.a, train.r, train.next, X, Yt, Yr);
+  dyn.model_units(test.s, test.a, test.r, test.next, T, Tt, Tr);
+  const Eigen::MatrixXd d = exact_gp(X, Yt, T, cfg.transition.kernel, cfg.transition.noise_variance);
+  Eigen::MatrixXd pred(3, test.s.cols());
+  for (Eigen::Index j = 0; j < d.cols(); ++j) {
+    Eigen::Vector3d v;
+    dyn.target_scaling().from_scaled(d.col(j), v);
+    pred.col(j) = test.s.col(j) + v;
+  }
+  const RewardUnits units(train);
+  const Eigen::MatrixXd r =
+      exact_gp(units.inputs(train), units.targets(train), units.inputs(test), cfg.reward.kernel, cfg.reward.noise_variance);
+  const Eigen::VectorXd rpred = (r.row(0).transpose().array() * units.sd + units.mean).matrix();
+  return {mse3(pred, test.next), (rpred - test.r).array().square().mean()};
+}
+
+nlohmann::json to_json(const gp::HyperparameterFitResult& r, double seconds) {
+  const auto& h = r.hyperparameters;
+  return {{"signal_variance", h.kernel.signal_variance},
+          {"length_scales", std::vector<double>(h.kernel.length_scales.data(),
+                                                h.kernel.length_scales.data() + h.kernel.length_scales.size())},
+          {"noise_variance", h.noise_variance},
+          {"log_likelihood", r.log_likelihood},
+          {"initial_log_likelihood", r.initial_log_likelihood},
+          {"evaluations", r.evaluations},
+          {"projected_gradient", r.projected_gradient},
+          {"converged", r.converged},
+          {"seconds", seconds}};
+}
+
 int fit(int argc, char** argv) {
   CLI::App app{"The paper's model-fitting experiment (Figs. 1, 2): online GP fits of Pendulum-v1 dynamics and reward"};
   int runs = 5;
-  Eigen::Index samples = 2000, test_samples = 1000, every = 20;
+  Eigen::Index samples = 2000, test_samples = 1000, every = 20, learn_samples = 300;
   std::uint64_t seed = 0;
   std::string out = "out/model_fit";
   std::vector<std::string> settings{"paper", "default", "best"};
@@ -232,8 +344,16 @@ int fit(int argc, char** argv) {
   app.add_option("--every", every, "record every this many samples")->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "first seed");
   app.add_option("--out", out, "output directory");
-  app.add_option("--settings", settings, "settings to run: paper default best")
-      ->check(CLI::IsMember({"paper", "default", "best"}));
+  app.add_option("--settings", settings, "settings to run: paper default best learned")
+      ->check(CLI::IsMember({"paper", "default", "best", "learned"}));
+  app.add_option("--learn-samples", learn_samples, "learned: the first this many training transitions")
+      ->check(CLI::Range(10, 5000));
+  gp::HyperparameterFitConfig fit_config;
+  app.add_option("--learn-min-noise", fit_config.min_noise_variance,
+                 "learned: lower bound of σn², relative to the targets' mean square");
+  app.add_option("--learn-max-signal", fit_config.max_signal_variance,
+                 "learned: upper bound of α, relative to the targets' mean square");
+  app.add_option("--learn-restarts", fit_config.restarts, "learned: extra seeded starts of the optimiser");
   app.add_option("--exact", exact, "also fit an exact GP on all training points (true/false)");
   app.add_option("--best-length-scales", best_ls, "best: ARD length-scales on [cos/1, sin/1, θ̇/8, u/2]")->expected(4);
   app.add_option("--best-noise", best_noise, "best: σn² in standardised target units");
@@ -254,6 +374,7 @@ int fit(int argc, char** argv) {
   best.reward.noise_variance = best_reward_noise;
   best.reward.novelty_threshold = best_reward_nu;
   try {  // every GP setting is checked before the directory is touched or anything runs
+    fit_config.validate();
     for (const Settings* s : {&paper, &deflt, &best}) {
       gp::SparseOnlineGP<3, 1>{s->transition};
       gp::SparseOnlineGP<3, 1, 1>{s == &best ? SparseOnlineGPConfig{} : s->reward};
@@ -273,10 +394,29 @@ int fit(int argc, char** argv) {
   }();
   Eigen::Vector3d exact_mse = Eigen::Vector3d::Zero();
   double exact_reward = 0, exact_seconds = 0;
+  const bool learned = std::find(settings.begin(), settings.end(), "learned") != settings.end();
+  nlohmann::json learned_runs = nlohmann::json::array();
+  Eigen::Vector3d exact_best_mse = Eigen::Vector3d::Zero(), exact_learned_mse = Eigen::Vector3d::Zero();
+  double exact_best_reward = 0, exact_learned_reward = 0;
   for (int run = 0; run < runs; ++run) {
     const Transitions train = collect(samples, seed + static_cast<std::uint64_t>(run));
     const Transitions test = collect(test_samples, 1000 + seed + static_cast<std::uint64_t>(run));
     for (const std::string& name : settings) {
+      if (name == "learned") {
+        const Learned l = learn_settings(best, train, learn_samples, fit_config);
+        learned_runs.push_back({{"run", run},
+                                {"transition", to_json(l.transition, l.seconds_transition)},
+                                {"reward", to_json(l.reward, l.seconds_reward)}});
+        run_setting(name, l.settings, train, test, every, run, [&](const Row& r) { rows.push_back(r); });
+        if (exact) {
+          const auto eb = exact_in_best_units(best, train, test), el = exact_in_best_units(l.settings, train, test);
+          exact_best_mse += eb.first / runs;
+          exact_best_reward += eb.second / runs;
+          exact_learned_mse += el.first / runs;
+          exact_learned_reward += el.second / runs;
+        }
+        continue;
+      }
       const Settings& s = name == "paper" ? paper : name == "default" ? deflt : best;
       run_setting(name, s, train, test, every, run, [&](const Row& r) { rows.push_back(r); });
     }
@@ -336,6 +476,21 @@ int fit(int argc, char** argv) {
                            {"mse", {exact_mse[0], exact_mse[1], exact_mse[2]}},
                            {"mse_reward", exact_reward},
                            {"fit_and_predict_seconds_per_run", exact_seconds / runs}};
+  }
+  if (learned) {
+    summary["learned"] = {{"learn_samples", learn_samples},
+                          {"min_noise_variance", fit_config.min_noise_variance},
+                          {"max_signal_variance", fit_config.max_signal_variance},
+                          {"restarts", fit_config.restarts},
+                          {"start", "alpha=1, l=1 (ARD), noise 1e-2, in best's scaled units"},
+                          {"runs", learned_runs}};
+    if (exact)
+      summary["exact_gp_best_units"] = {
+          {"kernel", "all training points in best's units (Δ targets, bounds-scaled inputs, standardised targets)"},
+          {"best", {{"mse", {exact_best_mse[0], exact_best_mse[1], exact_best_mse[2]}}, {"mse_reward", exact_best_reward}}},
+          {"learned",
+           {{"mse", {exact_learned_mse[0], exact_learned_mse[1], exact_learned_mse[2]}},
+            {"mse_reward", exact_learned_reward}}}};
   }
   summary["runs"] = runs;
   summary["samples"] = samples;

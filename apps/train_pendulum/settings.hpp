@@ -159,6 +159,12 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("model_target_high", s.model_target_high, "target bounds for bounds scaling");
   b.bind("model_reward_low", m.reward_low, "reward bounds for bounds scaling");
   b.bind("model_reward_high", m.reward_high, "reward bounds for bounds scaling");
+  // Hyper-parameters learned from data (rl/model/gp_rollout_model.hpp, gp/hyperparameter_fit.hpp).
+  b.bind("learn_hyperparameters", m.learn_hyperparameters,
+         "learn each GP's kernel (ARD) and noise by maximum marginal likelihood, then rebuild it");
+  b.bind("hyperparameter_subset", m.hyperparameter_subset, "most transitions the likelihood is evaluated on");
+  b.bind("relearn_growth", m.relearn_growth, "re-learn when the transitions seen grew by this factor");
+  b.bind("hyperparameter_history", m.hyperparameter_history, "most recent real transitions kept for learning");
 }
 
 }  // namespace pggpm::apps::train_pendulum

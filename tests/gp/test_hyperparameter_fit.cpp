@@ -10,9 +10,12 @@
 #include <cmath>
 #include <string>
 
+#include "expect_error.hpp"
 #include "pggpm/core/rng.hpp"
 
 namespace {
+
+using pggpm::test::expect_error;
 
 using pggpm::gp::fit_hyperparameters;
 using pggpm::gp::GPHyperparameters;
@@ -63,6 +66,7 @@ TEST(HyperparameterFit, RecoversArdHyperparametersOfASampledGP) {
   const GPHyperparameters start = make(1.0, Eigen::VectorXd::Ones(2), 0.1);
   const auto r = fit_hyperparameters(data.X, data.Y, start);
   ASSERT_TRUE(r.ok);
+  EXPECT_TRUE(r.converged) << r.projected_gradient;
   EXPECT_GT(r.log_likelihood, r.initial_log_likelihood + 100);
   expect_within_factor(r.hyperparameters.kernel.length_scales[0], 0.8, 1.3, "l_1");
   expect_within_factor(r.hyperparameters.kernel.length_scales[1], 2.0, 1.3, "l_2");
@@ -84,6 +88,7 @@ TEST(HyperparameterFit, RecoversAnIsotropicLengthScaleWithOneOutput) {
   const auto r = fit_hyperparameters(data.X, data.Y, make(1.0, Eigen::VectorXd::Constant(1, 3.0), 0.05));
   ASSERT_TRUE(r.ok);
   ASSERT_EQ(r.hyperparameters.kernel.length_scales.size(), 1);
+  EXPECT_TRUE(r.converged) << r.projected_gradient;
   EXPECT_GT(r.log_likelihood, r.initial_log_likelihood);
   expect_within_factor(r.hyperparameters.kernel.length_scales[0], 1.2, 1.3, "l");
   expect_within_factor(r.hyperparameters.kernel.signal_variance, 0.5, 3.0, "alpha");
@@ -105,35 +110,27 @@ TEST(HyperparameterFit, IsDeterministicAndKeepsWithinBounds) {
   EXPECT_EQ(a.evaluations, b.evaluations);
   EXPECT_LE(a.hyperparameters.kernel.length_scales.maxCoeff(), 0.7 * (1 + 1e-12));
   EXPECT_NEAR(a.hyperparameters.kernel.length_scales[1], 0.7, 1e-9);
-  EXPECT_GE(a.hyperparameters.noise_variance, c.min_noise_variance * (1 - 1e-12));
-}
-
-template <class F>
-void expect_error(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
-  } catch (const pggpm::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
+  const double v = data.Y.squaredNorm() / 120;  // the variance bounds are relative to it
+  EXPECT_GE(a.hyperparameters.noise_variance, c.min_noise_variance * v * (1 - 1e-12));
+  EXPECT_LE(a.hyperparameters.kernel.signal_variance, c.max_signal_variance * v * (1 + 1e-12));
 }
 
 TEST(HyperparameterFit, BadInputIsAClearError) {
   const GPHyperparameters start = make(1.0, Eigen::VectorXd::Ones(1), 0.1);
   Eigen::MatrixXd X = Eigen::MatrixXd::Random(2, 20), Y = Eigen::MatrixXd::Random(1, 20);
-  expect_error([&] { fit_hyperparameters(Eigen::MatrixXd(2, 0), Eigen::MatrixXd(1, 0), start); }, "n = 0");
-  expect_error([&] { fit_hyperparameters(X, Y.leftCols(19), start); }, "20 input points but 19 targets");
+  expect_error([&] { fit_hyperparameters(Eigen::MatrixXd(2, 0), Eigen::MatrixXd(1, 0), start); }, {"n = 0"});
+  expect_error([&] { fit_hyperparameters(X, Y.leftCols(19), start); }, {"20 input points but 19 targets"});
   Eigen::MatrixXd bad = Y;
   bad(0, 3) = std::nan("");
-  expect_error([&] { fit_hyperparameters(X, bad, start); }, "target is NaN");
-  expect_error([&] { fit_hyperparameters(X, Y, make(1.0, Eigen::VectorXd::Ones(3), 0.1)); }, "3 start length-scales");
-  expect_error([&] { fit_hyperparameters(X, Y, make(1.0, Eigen::VectorXd::Ones(1), 0.0)); }, "non-positive");
+  expect_error([&] { fit_hyperparameters(X, bad, start); }, {"target is NaN"});
+  expect_error([&] { fit_hyperparameters(X, Y, make(1.0, Eigen::VectorXd::Ones(3), 0.1)); }, {"3 start length-scales"});
+  expect_error([&] { fit_hyperparameters(X, Y, make(1.0, Eigen::VectorXd::Ones(1), 0.0)); }, {"non-positive"});
   HyperparameterFitConfig c;
   c.min_noise_variance = 0;
-  expect_error([&] { fit_hyperparameters(X, Y, start, c); }, "noise_variance bounds");
+  expect_error([&] { fit_hyperparameters(X, Y, start, c); }, {"noise_variance bounds"});
   c = {};
   c.max_iterations = 0;
-  expect_error([&] { fit_hyperparameters(X, Y, start, c); }, "max_iterations");
+  expect_error([&] { fit_hyperparameters(X, Y, start, c); }, {"max_iterations"});
 }
 
 }  // namespace

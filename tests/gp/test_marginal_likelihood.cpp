@@ -11,9 +11,12 @@
 #include <vector>
 
 #include "gradient_check.hpp"
+#include "expect_error.hpp"
 #include "pggpm/core/rng.hpp"
 
 namespace {
+
+using pggpm::test::expect_error;
 
 using pggpm::gp::GPHyperparameters;
 using pggpm::gp::MarginalLikelihood;
@@ -155,31 +158,21 @@ TEST(MarginalLikelihood, NotPositiveDefiniteIsReportedNotThrown) {
   EXPECT_EQ(g.size(), 0);
 }
 
-template <class F>
-void expect_error(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one naming '" << needle << "'";
-  } catch (const pggpm::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
-
 TEST(MarginalLikelihood, BadInputIsAClearError) {
   const Data data = random_data(2, 1, 10, 3);
-  expect_error([&] { MarginalLikelihood(Eigen::MatrixXd(2, 0), Eigen::MatrixXd(1, 0)); }, "n = 0");
-  expect_error([&] { MarginalLikelihood(data.X, data.Y.leftCols(9)); }, "10 input points but 9 targets");
+  expect_error([&] { MarginalLikelihood(Eigen::MatrixXd(2, 0), Eigen::MatrixXd(1, 0)); }, {"n = 0"});
+  expect_error([&] { MarginalLikelihood(data.X, data.Y.leftCols(9)); }, {"10 input points but 9 targets"});
   Eigen::MatrixXd bad = data.X;
   bad(1, 4) = std::nan("");
-  expect_error([&] { MarginalLikelihood(bad, data.Y); }, "input is NaN");
+  expect_error([&] { MarginalLikelihood(bad, data.Y); }, {"input is NaN"});
   Eigen::MatrixXd bad_y = data.Y;
   bad_y(0, 2) = INFINITY;
-  expect_error([&] { MarginalLikelihood(data.X, bad_y); }, "target is NaN");
+  expect_error([&] { MarginalLikelihood(data.X, bad_y); }, {"target is NaN"});
   MarginalLikelihood ml(data.X, data.Y);
   double v = 0;
-  expect_error([&] { ml.evaluate(params(1.0, {1.0, 1.0, 1.0}, 0.1), v); }, "3 length-scales given");
-  expect_error([&] { ml.evaluate(params(1.0, {1.0}, -0.1), v); }, "noise_variance");
-  expect_error([&] { ml.evaluate(params(-1.0, {1.0}, 0.1), v); }, "signal_variance");
+  expect_error([&] { ml.evaluate(params(1.0, {1.0, 1.0, 1.0}, 0.1), v); }, {"3 length-scales given"});
+  expect_error([&] { ml.evaluate(params(1.0, {1.0}, -0.1), v); }, {"noise_variance"});
+  expect_error([&] { ml.evaluate(params(-1.0, {1.0}, 0.1), v); }, {"signal_variance"});
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <initializer_list>
 #include <string>
 
+#include "expect_error.hpp"
 #include "gp_reference.hpp"
 #include "pggpm/io/binary.hpp"
 #include "sanitizers.hpp"
@@ -423,16 +424,7 @@ TEST(SparseOnlineGPPolicy, RejectsBadInputAndConfig) {
   EXPECT_THROW(filled.set_prior_mean(Eigen::Vector3d::Ones()), pggpm::Error);
 }
 
-// Expects `f` to fail with a pggpm::Error whose message contains every needle.
-template <class F>
-void expect_error(F&& f, std::initializer_list<const char*> needles) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one containing '" << *needles.begin() << "'";
-  } catch (const pggpm::Error& e) {
-    for (const char* needle : needles) EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using pggpm::test::expect_error;
 
 TEST(SparseOnlineGPPolicy, RefusesTargetsBeyondTheArithmeticsRangeAndKeepsTheRestFinite) {
   pggpm::gp::SparseOnlineGP<3, 1> gp;

@@ -36,12 +36,15 @@ struct HyperparameterFitConfig {
   /// Extra starts: the given start with every log-parameter moved by U(−1, 1) (seeded).
   int restarts = 0;
   std::uint64_t seed = 0;
-  /// Bounds (inside the kernel's valid ranges, gp/kernel.hpp).
+  /// Bounds. Length-scales in input units; α and σn² relative to the targets' mean square
+  /// v = ‖Y‖² / (nD) (1 when every target is 0), so that they hold in any target units:
+  /// α ∈ [min, max]·v, σn² ∈ [min, max]·v. Their ratio bounds cond(K) ≤ 1 + nα/σn², and
+  /// the sparse GP's updates lose accuracy when α/σn² is large (docs/measurements.md §5).
   double min_length_scale = 1e-2, max_length_scale = 1e3;
-  double min_signal_variance = 1e-4, max_signal_variance = 1e4;
-  double min_noise_variance = 1e-6, max_noise_variance = 1e2;
+  double min_signal_variance = 1e-3, max_signal_variance = 1e2;
+  double min_noise_variance = 1e-6, max_noise_variance = 1.0;
   /// Stop when the projected gradient of −log p / (n·D) is below this (∞-norm).
-  double gradient_tolerance = 1e-6;
+  double gradient_tolerance = 1e-5;
 
   void validate() const {
     PGGPM_ENSURE(max_iterations >= 1 && max_iterations <= 100000,
@@ -49,8 +52,8 @@ struct HyperparameterFitConfig {
     PGGPM_ENSURE(restarts >= 0 && restarts <= 100, "HyperparameterFitConfig.restarts must be in [0, 100] (got %d)",
                  restarts);
     check_range(min_length_scale, max_length_scale, 1e-6, 1e6, "length_scale");
-    check_range(min_signal_variance, max_signal_variance, 1e-12, 1e12, "signal_variance");
-    check_range(min_noise_variance, max_noise_variance, 1e-12, 1e12, "noise_variance");
+    check_range(min_signal_variance, max_signal_variance, 1e-12, 1e6, "signal_variance");
+    check_range(min_noise_variance, max_noise_variance, 1e-12, 1e6, "noise_variance");
     PGGPM_ENSURE(std::isfinite(gradient_tolerance) && gradient_tolerance > 0,
                  "HyperparameterFitConfig.gradient_tolerance must be > 0 (got %g)", gradient_tolerance);
   }
@@ -67,9 +70,13 @@ struct HyperparameterFitResult {
   GPHyperparameters hyperparameters;  ///< the best found (the clamped start if nothing better)
   double log_likelihood = -std::numeric_limits<double>::infinity();          ///< at hyperparameters
   double initial_log_likelihood = -std::numeric_limits<double>::infinity();  ///< at the clamped start
-  int iterations = 0;   ///< L-BFGS-B iterations over all starts
-  int evaluations = 0;  ///< likelihood + gradient evaluations
+  int evaluations = 0;         ///< likelihood + gradient evaluations over all starts
   int failed_evaluations = 0;  ///< of them, K not positive definite
+  /// ∞-norm of the projected gradient of −log p / (n·D) at hyperparameters (0 at a
+  /// stationary point or where every non-zero component pushes against its bound).
+  double projected_gradient = std::numeric_limits<double>::infinity();
+  /// projected_gradient is within the configured gradient_tolerance.
+  bool converged = false;
   /// False when not one evaluation succeeded (then hyperparameters is the clamped start).
   bool ok = false;
 };
@@ -87,13 +94,17 @@ inline HyperparameterFitResult fit_hyperparameters(const Eigen::Ref<const Eigen:
                "fit_hyperparameters: %lld start length-scales for %lld-dimensional inputs (expected 1 or %lld)",
                static_cast<long long>(L), static_cast<long long>(ml.input_dim()),
                static_cast<long long>(ml.input_dim()));
+  const double mean_square = targets.squaredNorm() / static_cast<double>(ml.points() * ml.output_dim());
+  const double v = mean_square > 0 ? mean_square : 1.0;
   Eigen::VectorXd lb(L + 2), ub(L + 2);
-  lb[0] = std::log(config.min_signal_variance);
-  ub[0] = std::log(config.max_signal_variance);
+  lb[0] = std::log(config.min_signal_variance * v);
+  ub[0] = std::log(config.max_signal_variance * v);
   lb.segment(1, L).setConstant(std::log(config.min_length_scale));
   ub.segment(1, L).setConstant(std::log(config.max_length_scale));
-  lb[L + 1] = std::log(config.min_noise_variance);
-  ub[L + 1] = std::log(config.max_noise_variance);
+  lb[L + 1] = std::log(config.min_noise_variance * v);
+  ub[L + 1] = std::log(config.max_noise_variance * v);
+  PGGPM_ENSURE(lb.allFinite() && ub.allFinite() && ub[0] <= std::log(1e12) && ub[L + 1] <= std::log(1e12),
+               "fit_hyperparameters: the targets' mean square %g puts the variance bounds outside (0, 1e12]", v);
   PGGPM_ENSURE(start.to_log().allFinite(), "fit_hyperparameters: the start holds a non-positive or non-finite value");
   const Eigen::VectorXd theta0 = start.to_log().cwiseMax(lb).cwiseMin(ub);
   const double scale = 1.0 / static_cast<double>(ml.points() * ml.output_dim());
@@ -101,7 +112,8 @@ inline HyperparameterFitResult fit_hyperparameters(const Eigen::Ref<const Eigen:
   HyperparameterFitResult result;
   result.hyperparameters = GPHyperparameters::from_log(theta0);
   double best = std::numeric_limits<double>::infinity();  // of the minimised objective
-  Eigen::VectorXd best_theta = theta0, grad;
+  double best_value = -best, first_value = -best;         // log p there, and at the start
+  Eigen::VectorXd best_theta = theta0, best_grad = Eigen::VectorXd::Zero(L + 2), grad;
   // The objective: −log p · scale and its gradient; a failed evaluation is +large, and its
   // gradient points back towards the start (the optimiser then shortens its step).
   auto objective = [&](const Eigen::VectorXd& theta, Eigen::VectorXd& g) -> double {
@@ -115,16 +127,19 @@ inline HyperparameterFitResult fit_hyperparameters(const Eigen::Ref<const Eigen:
     }
     const double f = -v * scale;
     g = -grad * scale;
+    if (result.evaluations == 1) first_value = v;
     if (f < best) {
       best = f;
+      best_value = v;
       best_theta = theta;
+      best_grad = g;
     }
     return f;
   };
   {
     Eigen::VectorXd g(L + 2);
-    const double f0 = objective(theta0, g);
-    if (f0 < std::numeric_limits<double>::max() / 8) result.initial_log_likelihood = -f0 / scale;
+    objective(theta0, g);
+    result.initial_log_likelihood = first_value;
   }
   LBFGSpp::LBFGSBParam<double> param;
   param.max_iterations = config.max_iterations;
@@ -140,7 +155,7 @@ inline HyperparameterFitResult fit_hyperparameters(const Eigen::Ref<const Eigen:
     LBFGSpp::LBFGSBSolver<double> solver(param);
     double fx = 0;
     try {
-      result.iterations += solver.minimize(objective, theta, fx, lb, ub);
+      solver.minimize(objective, theta, fx, lb, ub);
     } catch (const std::exception&) {
       // The line search gave up: this start ends at the best point it evaluated.
     }
@@ -148,7 +163,11 @@ inline HyperparameterFitResult fit_hyperparameters(const Eigen::Ref<const Eigen:
   if (best < std::numeric_limits<double>::infinity()) {
     result.ok = true;
     result.hyperparameters = GPHyperparameters::from_log(best_theta);
-    result.log_likelihood = -best / scale;
+    result.log_likelihood = best_value;
+    // P(θ − g) − θ, the projected gradient L-BFGS-B's convergence test uses.
+    const Eigen::VectorXd step = (best_theta - best_grad).cwiseMax(lb).cwiseMin(ub) - best_theta;
+    result.projected_gradient = step.cwiseAbs().maxCoeff();
+    result.converged = result.projected_gradient <= config.gradient_tolerance;
   }
   return result;
 }

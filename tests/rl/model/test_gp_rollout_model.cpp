@@ -107,8 +107,7 @@ Model learning_model() {
   c.learn_hyperparameters = true;
   c.hyperparameter_subset = 150;
   c.relearn_growth = 2;
-  c.transition.kernel.length_scales = Eigen::VectorXd::Constant(4, 7.0);  // ARD from the paper's l = 7
-  c.reward.kernel.length_scales = Eigen::VectorXd::Constant(4, 4.0);
+  // The paper's isotropic kernels (l = 7, l = 4): learning starts every input from them (ARD).
   return Model(c, 64);
 }
 
@@ -154,8 +153,10 @@ TEST(GPRolloutModel, LearnsHyperparametersWhenTheDataHasGrownAndRebuildsFromIt) 
   EXPECT_GT(st.transition_learned, st.transition_initial);
   EXPECT_GT(st.reward_learned, st.reward_initial);
   const gp::SquaredExponentialConfig learned = acc.model().transition().kernel().config();
+  ASSERT_EQ(start.length_scales.size(), 1);
   ASSERT_EQ(learned.length_scales.size(), 4);
-  EXPECT_NE(learned.length_scales, start.length_scales);
+  EXPECT_NE(learned.length_scales, Eigen::VectorXd::Constant(4, start.length_scales[0]));
+  EXPECT_EQ(acc.model().reward().kernel().config().length_scales.size(), 4);
   EXPECT_EQ(acc.model().stored_transitions().size(), 800);
 
   // The GP pair is the one built with the learned settings from the 800 transitions in order.

@@ -15,9 +15,10 @@
 // §4.9). The model then also keeps the real transitions it was given (the most recent
 // hyperparameter_history), and once at least kMinLearningPoints have been seen and their
 // number has grown by relearn_growth since the last learning (or at the first time), it
-// learns each GP's kernel and noise by maximising the log marginal likelihood of an evenly
-// strided subset (hyperparameter_subset points, in the GPs' units) from the current
-// values (gp/hyperparameter_fit.hpp), then rebuilds both GPs with them from the stored
+// learns each GP's kernel (α and one length-scale per input: an isotropic kernel starts
+// each input from its one length-scale) and noise by maximising the log marginal
+// likelihood of an evenly strided subset (hyperparameter_subset points, in the GPs' units)
+// from the current values (gp/hyperparameter_fit.hpp, its default bounds), then rebuilds both GPs with them from the stored
 // transitions added since the last reset(), in their order. relearn_if_due() does it; the
 // first predict() after a fit calls it, so with learning on that one predict() allocates
 // and takes the fit's time. The stored transitions, counters and what the last learning
@@ -266,11 +267,16 @@ class GPRolloutModel {
   static gp::HyperparameterFitResult learn(const Eigen::MatrixXd& inputs, const Eigen::MatrixXd& targets,
                                            gp::SparseOnlineGPConfig& c) {
     gp::HyperparameterFitConfig fit;
-    // α stays above the GP's ALD threshold and jitter bound (sparse_online_gp_config.hpp).
-    fit.min_signal_variance = std::max({fit.min_signal_variance, 10 * c.novelty_threshold, 100 * c.jitter});
+    // α stays above the GP's ALD threshold and jitter bound (sparse_online_gp_config.hpp);
+    // the fit's variance bounds are relative to the targets' mean square.
+    const double v = std::max(targets.squaredNorm() / static_cast<double>(targets.size()), 1e-300);
+    fit.min_signal_variance = std::max(fit.min_signal_variance, (10 * c.novelty_threshold + 100 * c.jitter) / v);
     fit.max_signal_variance = std::max(fit.max_signal_variance, fit.min_signal_variance);
     gp::GPHyperparameters start;
     start.kernel = c.kernel;
+    // Always ARD: an isotropic length-scale starts every input's.
+    if (start.kernel.length_scales.size() == 1)
+      start.kernel.length_scales = Eigen::VectorXd::Constant(inputs.rows(), c.kernel.length_scales[0]);
     start.noise_variance = c.noise_variance;
     const gp::HyperparameterFitResult r = gp::fit_hyperparameters(inputs, targets, start, fit);
     if (r.ok) {
