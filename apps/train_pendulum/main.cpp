@@ -244,7 +244,10 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   }
   rl::LoopConfig config = s.loop;
   config.algorithm = spec.algorithm;
-  if (spec.matched_updates > 0) config.training.updates_per_step = spec.matched_updates;
+  if (spec.matched_updates > 0) {  // DDPG with PGGPM's updates per step and between episodes
+    config.training.updates_per_step = spec.matched_updates;
+    config.training.planning_updates = config.training.model_planning_updates;
+  }
   rl::TrainingLoop<Pendulum> loop(Pendulum(), Pendulum(), config, spec.seed);
   double elapsed_before = 0;
   if (c.resume && pggpm::apps::path_exists(ckpt)) {

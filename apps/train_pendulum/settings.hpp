@@ -113,6 +113,9 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");
   b.bind("updates_per_step", t.updates_per_step, "agent updates per real step (DDPG; PGGPM before a model exists)");
   b.bind("model_updates_per_step", t.model_updates_per_step, "agent updates per real step once a model exists (PGGPM)");
+  b.bind("planning_updates", t.planning_updates, "agent updates after each episode without a model (DDPG)");
+  b.bind("model_planning_updates", t.model_planning_updates,
+         "agent updates after each episode once a model exists, with fresh rollouts (PGGPM)");
   b.bind_enum("noise", t.noise,
               {{"gaussian", rl::NoiseType::kGaussian},
                {"ou", rl::NoiseType::kOrnsteinUhlenbeck},
@@ -136,7 +139,9 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("start_from_next", g.start_from_next, "branch from s' instead of s");
   b.bind("imaginary_fraction", g.imaginary_fraction, "fraction of every minibatch from R_gp");
   b.bind("imaginary_capacity", g.imaginary_capacity, "R_gp capacity");
-  b.bind("horizon", g.rollout.horizon, "k: model steps per branch");
+  b.bind("horizon", g.rollout.horizon, "k: model steps per branch (the first k of a schedule)");
+  b.bind("max_horizon", g.rollout.max_horizon, "k grows linearly to this (0: fixed k)");
+  b.bind("horizon_schedule_fits", g.rollout.horizon_schedule_fits, "model fits over which k grows to max_horizon");
   b.bind("rollout_noise_sigma", g.rollout.noise_sigma, "rollout exploration noise sigma (fraction of half-range)");
   b.bind("sample_predictions", g.rollout.sample_predictions, "sample predictions instead of the mean");
   b.bind("known_reward", g.rollout.known_reward, "environment's reward instead of the reward GP");

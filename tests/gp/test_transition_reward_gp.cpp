@@ -142,6 +142,32 @@ TEST(TransitionRewardGP, DeltaTargetsWithStatisticsFrozenAtTheFirstFit) {
   EXPECT_LT((rms.array() / naive.array()).maxCoeff(), 0.2) << rms.transpose() << " vs " << naive.transpose();
 }
 
+// Outputs left empty are skipped (the variances are the O(m²) part); the means are the
+// same bits whichever outputs are asked for.
+TEST(TransitionRewardGP, EmptyOutputsAreSkippedAndMeansUnchanged) {
+  const Batch train = batch(200, 5), test = batch(30, 7);
+  TransitionRewardGPConfig c;
+  c.target = TransitionTarget::kDelta;
+  c.input_scaling = ScalingSource::kStatistics;
+  c.target_scaling = ScalingSource::kStatistics;
+  TransitionRewardGP<3, 1> model(c);
+  ASSERT_EQ(model.fit(train.s, train.a, train.r, train.next), 0);
+  const Predictions all = predict(model, test);
+  Predictions some(30);
+  some.var.setConstant(-1);
+  model.predict(test.s, test.a, some.mean, some.var.leftCols(0), some.r, some.rv.head(0));
+  EXPECT_TRUE(some.mean == all.mean);
+  EXPECT_TRUE(some.r == all.r);
+  EXPECT_TRUE((some.var.array() == -1).all());  // untouched
+  Predictions means_only(30);
+  model.predict(test.s, test.a, means_only.mean, means_only.var.leftCols(0), means_only.r.head(0),
+                means_only.rv.head(0));
+  EXPECT_TRUE(means_only.mean == all.mean);
+  // A reward variance without the reward mean, or a partial batch, is refused.
+  EXPECT_THROW(model.predict(test.s, test.a, some.mean, some.var, some.r.head(0), some.rv), pggpm::Error);
+  EXPECT_THROW(model.predict(test.s, test.a, some.mean, some.var.leftCols(3), some.r, some.rv), pggpm::Error);
+}
+
 TEST(TransitionRewardGP, SaveLoadRoundTripsAndRefusesOtherChoices) {
   const Batch train = batch(150, 8), test = batch(20, 9);
   TransitionRewardGPConfig c;

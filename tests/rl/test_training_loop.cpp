@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "model/pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "sanitizers.hpp"
@@ -165,6 +167,59 @@ TEST(TrainingLoop, PGGPMFitsRollsOutAndMixes) {
   EXPECT_EQ(loop.model()->transition().size(), r2.transition_basis);
   EXPECT_EQ(loop.model()->reward().size(), r2.reward_basis);
   EXPECT_EQ(loop.replay().size(), 400);  // R holds only real transitions
+}
+
+// Planning between episodes: P updates after each episode once learning has started; with
+// a model, a fresh rollout batch before every rollout_interval × model_updates_per_step
+// of them; plain DDPG plans on R alone.
+TEST(TrainingLoop, PlanningUpdatesRunBetweenEpisodes) {
+  LoopConfig c = pggpm_config();
+  c.training.planning_updates = 7;
+  c.training.model_planning_updates = 10;
+  c.augmentation.rollout_interval = 2;  // a batch every 2 × 3 = 6 planning updates: 2 of 10
+  Loop loop(envs::Pendulum(), envs::Pendulum(), c, 8);
+  const EpisodeRecord r1 = loop.run_episode();
+  // Episode 1 ends with the first fit: the model exists when planning starts.
+  EXPECT_EQ(r1.updates, 150u + 10u);
+  EXPECT_EQ(r1.imaginary_samples, 2u * 16u);
+  const EpisodeRecord r2 = loop.run_episode();
+  EXPECT_EQ(r2.updates, 160u + 200u * 3u + 10u);
+  EXPECT_EQ(r2.imaginary_samples, 32u + 100u * 16u + 32u);
+  // Same seed, same run (planning draws from the loop's own streams).
+  Loop again(envs::Pendulum(), envs::Pendulum(), c, 8);
+  again.run_episode();
+  EXPECT_EQ(again.run_episode().evaluation.returns, r2.evaluation.returns);
+  // Plain DDPG: planning_updates on R; none before learning has started.
+  c.algorithm = Algorithm::kDDPG;
+  c.training.warmup_steps = 200;
+  Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 8);
+  EXPECT_EQ(ddpg.run_episode().updates, 0u);
+  EXPECT_EQ(ddpg.run_episode().updates, 200u + 7u);
+  c.training.planning_updates = -1;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
+}
+
+// MBPO's schedule: k = horizon until the second fit, then linear growth to max_horizon
+// over horizon_schedule_fits fits.
+TEST(TrainingLoop, HorizonScheduleGrowsWithTheFits) {
+  LoopConfig c = pggpm_config();
+  c.augmentation.model_buffer_size = 200;  // one fit per episode
+  c.augmentation.rollout.horizon = 1;
+  c.augmentation.rollout.max_horizon = 5;
+  c.augmentation.rollout.horizon_schedule_fits = 2;
+  c.training.eval_episodes = 0;
+  Loop loop(envs::Pendulum(), envs::Pendulum(), c, 8);
+  std::vector<int> k;
+  std::vector<std::uint64_t> imagined;
+  for (int e = 0; e < 4; ++e) {
+    imagined.push_back(loop.run_episode().imaginary_samples);
+    k.push_back(loop.augmentation()->horizon());
+  }
+  EXPECT_EQ(k, (std::vector<int>{1, 3, 5, 5}));  // after fits 1, 2, 3, 4: 1 + round(4·(f−1)/2), capped
+  // Episode 3 rolls out at k = 3 from every real step (no variance bound: no branch stops).
+  EXPECT_EQ(imagined[2] - imagined[1], 200u * 16u * 3u);
+  c.augmentation.rollout.max_horizon = 1001;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
 }
 
 TEST(TrainingLoop, PGGPMSameSeedSameRunAndResumeIsBitIdentical) {

@@ -158,25 +158,40 @@ class TransitionRewardGP {
   }
 
   /// Next-state mean and latent variance per entry, reward mean and latent variance, for
-  /// the columns of states / actions. Outputs are caller-owned and sized B. Allocation-free.
+  /// the columns of states / actions. Outputs are caller-owned and sized B; an output
+  /// left empty (next_variance with no columns, reward_mean or reward_variance of size 0)
+  /// is not computed: a variance costs O(m²) per column, a mean O(m). The means do not
+  /// depend on which outputs are asked for. Allocation-free.
   void predict(const Eigen::Ref<const StateBatch>& states, const Eigen::Ref<const ActionBatch>& actions,
                Eigen::Ref<StateBatch> next_mean, Eigen::Ref<StateBatch> next_variance, Eigen::Ref<Vector> reward_mean,
                Eigen::Ref<Vector> reward_variance) const {
     const Eigen::Index B = states.cols();
-    check_batch(states, actions, next_mean, reward_mean.size(), "predict");
-    PGGPM_ENSURE(next_variance.rows() == state_dim() && next_variance.cols() == B && reward_variance.size() == B,
-                 "TransitionRewardGP::predict: variance outputs must be %lldx%lld and %lld",
+    const bool want_variance = next_variance.cols() > 0, want_reward = reward_mean.size() > 0,
+               want_reward_variance = reward_variance.size() > 0;
+    check_batch(states, actions, next_mean, want_reward ? reward_mean.size() : B, "predict");
+    PGGPM_ENSURE(next_variance.rows() == state_dim() && (!want_variance || next_variance.cols() == B) &&
+                     (!want_reward_variance || (want_reward && reward_variance.size() == B)),
+                 "TransitionRewardGP::predict: variance outputs must be %lldx%lld and %lld (or empty; a reward "
+                 "variance needs the reward mean)",
                  static_cast<long long>(state_dim()), static_cast<long long>(B), static_cast<long long>(B));
     for (Eigen::Index i = 0; i < B; ++i) {
       scaled_input(states.col(i), actions.col(i));
-      const Scalar v = transition_.predict(x_, y_);
+      if (want_variance) {
+        s_.setConstant(transition_.predict(x_, y_));
+        target_scaling_.variance_from_scaled(s_, next_variance.col(i));
+      } else {
+        y_ = transition_.predict_mean(x_);
+      }
       target_scaling_.from_scaled(y_, next_mean.col(i));
       if (config_.target == TransitionTarget::kDelta) next_mean.col(i) += states.col(i);
-      s_.setConstant(v);
-      target_scaling_.variance_from_scaled(s_, next_variance.col(i));
-      const Scalar vr = reward_.predict(x_, r_);
+      if (!want_reward) continue;
+      if (want_reward_variance) {
+        const Scalar vr = reward_.predict(x_, r_);
+        reward_variance[i] = vr * reward_scaling_.scale()[0] * reward_scaling_.scale()[0];
+      } else {
+        r_ = reward_.predict_mean(x_);
+      }
       reward_mean[i] = r_[0] * reward_scaling_.scale()[0] + reward_scaling_.offset()[0];
-      reward_variance[i] = vr * reward_scaling_.scale()[0] * reward_scaling_.scale()[0];
     }
   }
 

@@ -24,6 +24,8 @@
 //               agent.update(minibatch)                      updates_per_step
 //             s ← s'
 //   23–26   if |B| ≥ model_buffer_size: M ← fit(B), B ← ∅  (rebuild or incremental)
+//           planning: P agent updates on minibatches      P = model_planning_updates once
+//             as in 17–22, with fresh rollouts (M ≠ ∅)      M ≠ ∅, else planning_updates
 //           evaluate the deterministic policy on the fixed evaluation starts
 //
 // Evaluation starts are reset(eval_seed_base + i), i < eval_episodes; training resets use
@@ -86,6 +88,14 @@ struct TrainingConfig {
   /// always uses updates_per_step). Most of PGGPM's lead on Pendulum comes from this
   /// ratio (docs/measurements.md §2); set it equal to updates_per_step for equal budgets.
   int model_updates_per_step = 10;
+  /// Agent updates after each episode, before the next one (Dyna's planning; MBPO's and
+  /// PILCO's policy improvement between real episodes), once learning has started:
+  /// planning_updates without a model (plain DDPG: minibatches of R), or
+  /// model_planning_updates once a model exists (PGGPM: mixed minibatches, with a fresh
+  /// rollout batch every rollout_interval × model_updates_per_step updates, the ratio of
+  /// rollouts to updates within an episode). 0: none (Algorithm 2 as printed).
+  int planning_updates = 0;
+  int model_planning_updates = 0;
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
@@ -101,6 +111,10 @@ struct TrainingConfig {
     PGGPM_ENSURE(updates_per_step >= 0, "TrainingConfig.updates_per_step must be >= 0 (got %d)", updates_per_step);
     PGGPM_ENSURE(model_updates_per_step >= 0, "TrainingConfig.model_updates_per_step must be >= 0 (got %d)",
                  model_updates_per_step);
+    PGGPM_ENSURE(planning_updates >= 0 && planning_updates <= 10000000,
+                 "TrainingConfig.planning_updates must be in [0, 1e7] (got %d)", planning_updates);
+    PGGPM_ENSURE(model_planning_updates >= 0 && model_planning_updates <= 10000000,
+                 "TrainingConfig.model_planning_updates must be in [0, 1e7] (got %d)", model_planning_updates);
     PGGPM_ENSURE(static_cast<unsigned>(noise) <= 2, "TrainingConfig.noise: unknown value");
     PGGPM_ENSURE(noise_sigma >= 0 && std::isfinite(noise_sigma), "TrainingConfig.noise_sigma must be >= 0 (got %g)",
                  noise_sigma);
@@ -227,8 +241,7 @@ class TrainingLoop {
     ou_.reset();
     const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
     Observation s = train_env_.reset(reset_seed);  // line 7
-    double critic_loss_sum = 0, actor_loss_sum = 0;
-    std::uint64_t episode_updates = 0;
+    UpdateLosses losses;
     for (;;) {                                     // line 8
       select_action(s, action_);                   // line 9
       const auto step = train_env_.step(action_);  // line 10
@@ -239,26 +252,21 @@ class TrainingLoop {
         augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
         augmentation_->maybe_rollout(actor_, replay_);                                 // lines 12–16
       }
-      if (env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps)) {
+      if (learning()) {
         const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
-        for (int u = 0; u < updates; ++u) {
-          sample_minibatch(batch_);                             // line 17
-          const DDPGUpdateStats stats = agent_.update(batch_);  // lines 18–22
-          critic_loss_sum += stats.critic_loss;
-          actor_loss_sum += stats.actor_loss;
-          ++episode_updates;
-        }
+        for (int u = 0; u < updates; ++u) update_agent(losses);  // lines 17–22
       }
       s = step.observation;
       if (step.terminated || step.truncated) break;
     }
     if (augmentation_) augmentation_->on_episode_end();  // lines 23–26
+    plan(losses);
     ++episodes_;
     record.episode = episodes_;
     record.env_steps = env_steps_;
-    if (episode_updates > 0) {
-      record.critic_loss = critic_loss_sum / static_cast<double>(episode_updates);
-      record.actor_loss = actor_loss_sum / static_cast<double>(episode_updates);
+    if (losses.updates > 0) {
+      record.critic_loss = losses.critic / static_cast<double>(losses.updates);
+      record.actor_loss = losses.actor / static_cast<double>(losses.updates);
     }
     record.updates = agent_.updates();
     if (augmentation_) {
@@ -413,6 +421,36 @@ class TrainingLoop {
   }
 
   bool has_model() const { return augmentation_ && augmentation_->has_model(); }
+  bool learning() const { return env_steps_ > static_cast<std::uint64_t>(config_.warmup_steps); }
+
+  struct UpdateLosses {
+    double critic = 0, actor = 0;
+    std::uint64_t updates = 0;
+  };
+
+  /// Algorithm 2 lines 17–22: one minibatch, one agent update.
+  void update_agent(UpdateLosses& losses) {
+    sample_minibatch(batch_);
+    const DDPGUpdateStats stats = agent_.update(batch_);
+    losses.critic += stats.critic_loss;
+    losses.actor += stats.actor_loss;
+    ++losses.updates;
+  }
+
+  /// Planning between episodes (TrainingConfig::planning_updates): with a model, a fresh
+  /// rollout batch before every rollout_interval × model_updates_per_step updates.
+  void plan(UpdateLosses& losses) {
+    if (!learning()) return;
+    const bool model = has_model();
+    const int updates = model ? config_.model_planning_updates : config_.planning_updates;
+    const std::int64_t every =
+        std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
+                                      std::max(1, config_.model_updates_per_step));
+    for (int u = 0; u < updates; ++u) {
+      if (model && u % every == 0) augmentation_->rollout_now(actor_, replay_);
+      update_agent(losses);
+    }
+  }
 
   /// Warm-up: uniform in [low, high]. Afterwards: clip(π(s) + N_t, low, high).
   void select_action(const Observation& s, Action& a) {

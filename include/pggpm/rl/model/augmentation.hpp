@@ -180,12 +180,23 @@ class ModelAugmentation {
     real.sample(rng_, start_batch_);
     if (config_.start_from_next) starts_ = start_batch_.next_observations.template cast<double>();
     else starts_ = start_batch_.observations.template cast<double>();
-    const RolloutStats r = rollout_.run(starts_, std::forward<Actor>(actor), model_, rng_, imaginary_);
+    const RolloutStats r = rollout_.run(starts_, std::forward<Actor>(actor), model_, rng_, imaginary_, horizon());
     ++stats_.rollout_batches;
     stats_.imaginary_samples += r.transitions;
     stats_.stopped_variance += r.stopped_variance;
     stats_.stopped_invalid += r.stopped_invalid;
     return r.transitions;
+  }
+
+  /// k of the next rollout batch: rollout.horizon, or with a schedule (max_horizon >
+  /// horizon) rounded linear growth from horizon after the first fit to max_horizon
+  /// horizon_schedule_fits fits later.
+  int horizon() const {
+    const ImaginaryRolloutConfig& c = config_.rollout;
+    if (c.max_horizon <= c.horizon || stats_.fits <= 1) return c.horizon;
+    const double progress =
+        std::min(1.0, static_cast<double>(stats_.fits - 1) / static_cast<double>(c.horizon_schedule_fits));
+    return c.horizon + static_cast<int>(std::lround(progress * (c.max_horizon - c.horizon)));
   }
 
   /// Algorithm 2 line 17: a minibatch from R and R_gp (R alone while R_gp is empty).

@@ -69,8 +69,10 @@ class GPRolloutModel {
                  static_cast<long long>(act.cols()), S, A);
     states_.leftCols(n) = obs;  // fixed-row copies: TransitionRewardGP takes S×n / A×n batches
     actions_.leftCols(n) = act;
-    gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n), variance_.leftCols(n), reward_.head(n),
-                reward_variance_.head(n));
+    // Only what the caller asks for (the variances are the expensive part).
+    gp_.predict(states_.leftCols(n), actions_.leftCols(n), mean_.leftCols(n),
+                variance_.leftCols(next_var.size() > 0 ? n : 0), reward_.head(reward.size() > 0 ? n : 0),
+                reward_variance_.head(reward_var.size() > 0 ? n : 0));
     next = mean_.leftCols(n);
     if (next_var.size() > 0) next_var = variance_.leftCols(n).colwise().maxCoeff();
     if (reward.size() > 0) reward = reward_.head(n).transpose();

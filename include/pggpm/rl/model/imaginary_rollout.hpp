@@ -48,6 +48,11 @@ namespace pggpm::rl {
 struct ImaginaryRolloutConfig {
   /// k, model steps per branch (docs/measurements.md, docs/deviations.md).
   int horizon = 1;
+  /// MBPO's rollout-length schedule: k grows linearly from `horizon` at the first fit to
+  /// `max_horizon` at fit 1 + horizon_schedule_fits, and stays there
+  /// (ModelAugmentation::horizon()). max_horizon ≤ horizon: k is fixed.
+  int max_horizon = 0;
+  int horizon_schedule_fits = 10;
   /// Exploration noise σ as a fraction of the action half-range (as TrainingConfig's
   /// noise_sigma): 0.1, rl-zoo Pendulum / cleanrl.
   double noise_sigma = 0.1;
@@ -67,6 +72,10 @@ struct ImaginaryRolloutConfig {
   void validate() const {
     PGGPM_ENSURE(horizon >= 1 && horizon <= 1000, "ImaginaryRolloutConfig.horizon must be in [1, 1000] (got %d)",
                  horizon);
+    PGGPM_ENSURE(max_horizon >= 0 && max_horizon <= 1000,
+                 "ImaginaryRolloutConfig.max_horizon must be in [0, 1000] (got %d)", max_horizon);
+    PGGPM_ENSURE(horizon_schedule_fits >= 1, "ImaginaryRolloutConfig.horizon_schedule_fits must be >= 1 (got %d)",
+                 horizon_schedule_fits);
     PGGPM_ENSURE(noise_sigma >= 0 && std::isfinite(noise_sigma),
                  "ImaginaryRolloutConfig.noise_sigma must be finite and >= 0 (got %g)", noise_sigma);
     PGGPM_ENSURE(max_variance > 0 && !std::isnan(max_variance),
@@ -124,6 +133,15 @@ class ImaginaryRollout {
   template <class Model, class Actor>
   RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
                    ReplayBuffer<Scalar>& out) {
+    return run(starts, std::forward<Actor>(actor), model, rng, out, config_.horizon);
+  }
+
+  /// The same with `horizon` model steps per branch (a schedule's current k).
+  template <class Model, class Actor>
+  RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
+                   ReplayBuffer<Scalar>& out, int horizon) {
+    PGGPM_ENSURE(horizon >= 1 && horizon <= 1000, "ImaginaryRollout::run: horizon must be in [1, 1000] (got %d)",
+                 horizon);
     static_assert(is_rollout_model_v<Model>, "Model must be a rollout model (rl/model/concepts.hpp)");
     PGGPM_ENSURE(starts.rows() == S && starts.cols() <= max_branches_,
                  "ImaginaryRollout::run: starts are %lldx%lld, expected %d rows and at most %lld columns",
@@ -140,7 +158,7 @@ class ImaginaryRollout {
       for (Index i = 0; i < S; ++i) x_(i, j) = to_scalar(starts(i, j));
     const bool want_variance = config_.sample_predictions || std::isfinite(config_.max_variance);
     const bool want_reward = !config_.known_reward;
-    for (int t = 0; t < config_.horizon && alive > 0; ++t) {
+    for (int t = 0; t < horizon && alive > 0; ++t) {
       // Act: π(x) + noise, clipped, rounded to the stored precision.
       actor(x_.leftCols(alive), a_.leftCols(alive));
       for (Index j = 0; j < alive; ++j)
