@@ -443,9 +443,8 @@ class TrainingLoop {
     if (!learning()) return;
     const bool model = has_model();
     const int updates = model ? config_.model_planning_updates : config_.planning_updates;
-    const std::int64_t every =
-        std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
-                                      std::max(1, config_.model_updates_per_step));
+    const std::int64_t every = std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
+                                                             std::max(1, config_.model_updates_per_step));
     for (int u = 0; u < updates; ++u) {
       if (model && u % every == 0) augmentation_->rollout_now(actor_, replay_);
       update_agent(losses);
