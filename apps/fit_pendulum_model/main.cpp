@@ -305,8 +305,8 @@ std::pair<Eigen::Vector3d, double> exact_in_best_units(const Settings& cfg, cons
     pred.col(j) = test.s.col(j) + v;
   }
   const RewardUnits units(train);
-  const Eigen::MatrixXd r =
-      exact_gp(units.inputs(train), units.targets(train), units.inputs(test), cfg.reward.kernel, cfg.reward.noise_variance);
+  const Eigen::MatrixXd r = exact_gp(units.inputs(train), units.targets(train), units.inputs(test), cfg.reward.kernel,
+                                     cfg.reward.noise_variance);
   const Eigen::VectorXd rpred = (r.row(0).transpose().array() * units.sd + units.mean).matrix();
   return {mse3(pred, test.next), (rpred - test.r).array().square().mean()};
 }
@@ -487,7 +487,8 @@ int fit(int argc, char** argv) {
     if (exact)
       summary["exact_gp_best_units"] = {
           {"kernel", "all training points in best's units (Δ targets, bounds-scaled inputs, standardised targets)"},
-          {"best", {{"mse", {exact_best_mse[0], exact_best_mse[1], exact_best_mse[2]}}, {"mse_reward", exact_best_reward}}},
+          {"best",
+           {{"mse", {exact_best_mse[0], exact_best_mse[1], exact_best_mse[2]}}, {"mse_reward", exact_best_reward}}},
           {"learned",
            {{"mse", {exact_learned_mse[0], exact_learned_mse[1], exact_learned_mse[2]}},
             {"mse_reward", exact_learned_reward}}}};

@@ -55,8 +55,7 @@ GPHyperparameters make(double alpha, const Eigen::VectorXd& ls, double noise) {
 
 // A factor of the truth either way: |log(found / truth)| <= log(factor).
 void expect_within_factor(double found, double truth, double factor, const char* what) {
-  EXPECT_LE(std::fabs(std::log(found / truth)), std::log(factor)) << what << ": found " << found << ", truth "
-                                                                   << truth;
+  EXPECT_LE(std::fabs(std::log(found / truth)), std::log(factor)) << what << ": found " << found << ", truth " << truth;
 }
 
 TEST(HyperparameterFit, RecoversArdHyperparametersOfASampledGP) {

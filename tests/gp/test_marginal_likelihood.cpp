@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "gradient_check.hpp"
 #include "expect_error.hpp"
+#include "gradient_check.hpp"
 #include "pggpm/core/rng.hpp"
 
 namespace {
@@ -131,8 +131,8 @@ TEST(MarginalLikelihood, GradientMatchesCentralDifferences) {
       EXPECT_TRUE(ml.evaluate(GPHyperparameters::from_log(theta), v));
       return v;
     });
-    EXPECT_LT(relative_error(analytic, numeric), 1e-6) << c.name << "\nanalytic " << analytic.transpose()
-                                                       << "\nnumeric  " << numeric.transpose();
+    EXPECT_LT(relative_error(analytic, numeric), 1e-6)
+        << c.name << "\nanalytic " << analytic.transpose() << "\nnumeric  " << numeric.transpose();
   }
 }
 

@@ -41,8 +41,10 @@ struct GPHyperparameters {
   }
   /// The inverse of to_log(): θ holds 1 + L + 1 entries.
   static GPHyperparameters from_log(const Eigen::Ref<const Eigen::VectorXd>& theta) {
-    PGGPM_ENSURE(theta.size() >= 3, "GPHyperparameters: %lld log-parameters (expected log α, the length-scales, "
-                 "log σn²)", static_cast<long long>(theta.size()));
+    PGGPM_ENSURE(theta.size() >= 3,
+                 "GPHyperparameters: %lld log-parameters (expected log α, the length-scales, "
+                 "log σn²)",
+                 static_cast<long long>(theta.size()));
     GPHyperparameters h;
     h.kernel.signal_variance = std::exp(theta[0]);
     h.kernel.length_scales = theta.segment(1, theta.size() - 2).array().exp().matrix();
@@ -99,7 +101,7 @@ class MarginalLikelihood {
       w_ *= -static_cast<double>(D);
       w_.noalias() += a_ * a_.transpose();
       g_.setZero(L + 2);
-      g_[0] = 0.5 * (w_.array() * kf_.array()).sum();  // ∂K/∂log α = K_f
+      g_[0] = 0.5 * (w_.array() * kf_.array()).sum();   // ∂K/∂log α = K_f
       g_[L + 1] = 0.5 * h.noise_variance * w_.trace();  // ∂K/∂log σn² = σn² I
       // ∂K_ik/∂log l_d = K_f,ik (x_id − x_kd)² / l_d² (summed over d when isotropic).
       for (Eigen::Index d = 0; d < input_dim(); ++d) {

@@ -186,7 +186,8 @@ class TransitionRewardGP {
   /// data the marginal likelihood of each GP is evaluated on (gp/marginal_likelihood.hpp).
   void model_units(const Eigen::Ref<const StateBatch>& states, const Eigen::Ref<const ActionBatch>& actions,
                    const Eigen::Ref<const Vector>& rewards, const Eigen::Ref<const StateBatch>& next_states,
-                   Eigen::MatrixXd& inputs, Eigen::MatrixXd& transition_targets, Eigen::MatrixXd& reward_targets) const {
+                   Eigen::MatrixXd& inputs, Eigen::MatrixXd& transition_targets,
+                   Eigen::MatrixXd& reward_targets) const {
     check_batch(states, actions, next_states, rewards.size(), "model_units");
     PGGPM_ENSURE(frozen_, "TransitionRewardGP::model_units: statistics scaling is not frozen yet");
     const Eigen::Index n = states.cols();

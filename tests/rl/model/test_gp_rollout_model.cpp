@@ -165,7 +165,8 @@ TEST(GPRolloutModel, LearnsHyperparametersWhenTheDataHasGrownAndRebuildsFromIt) 
   c.reward = acc.model().reward().config();
   Model::GP fresh(c);
   const auto& h = acc.model().stored_transitions();
-  for (Eigen::Index k = 0; k < h.size(); ++k) fresh.add(h.observation(k), h.action(k), h.reward(k), h.next_observation(k));
+  for (Eigen::Index k = 0; k < h.size(); ++k)
+    fresh.add(h.observation(k), h.action(k), h.reward(k), h.next_observation(k));
   EXPECT_EQ(fresh.save(), acc.model().gp().save());
   // The held-out error of the learned model on the last fit's 100 new transitions.
   EXPECT_LT(acc.stats().holdout_observation_mse, 1e-2);

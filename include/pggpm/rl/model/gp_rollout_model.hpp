@@ -18,12 +18,11 @@
 // learns each GP's kernel (α and one length-scale per input: an isotropic kernel starts
 // each input from its one length-scale) and noise by maximising the log marginal
 // likelihood of an evenly strided subset (hyperparameter_subset points, in the GPs' units)
-// from the current values (gp/hyperparameter_fit.hpp, its default bounds), then rebuilds both GPs with them from the stored
-// transitions added since the last reset(), in their order. relearn_if_due() does it; the
-// first predict() after a fit calls it, so with learning on that one predict() allocates
-// and takes the fit's time. The stored transitions, counters and what the last learning
-// found are part of the record ("GPRM" v1, which wraps the GP pair's "DYNM" record); a bare
-// "DYNM" record (what this model saved before) still loads when learning is off.
+// from the current values (gp/hyperparameter_fit.hpp, its default bounds), then rebuilds both GPs with them from the
+// stored transitions added since the last reset(), in their order. relearn_if_due() does it; the first predict() after
+// a fit calls it, so with learning on that one predict() allocates and takes the fit's time. The stored transitions,
+// counters and what the last learning found are part of the record ("GPRM" v1, which wraps the GP pair's "DYNM"
+// record); a bare "DYNM" record (what this model saved before) still loads when learning is off.
 //
 // The model's scalings must be fixed at construction (kNone or kBounds): ModelAugmentation
 // adds transitions one at a time, so kStatistics scaling (frozen from the first batch)
@@ -198,9 +197,8 @@ class GPRolloutModel {
     }
     io::BinaryReader r(record, kTag, kVersion, "GP rollout model");
     const bool learned = r.boolean();
-    PGGPM_ENSURE(learned == learning(),
-                 "GP rollout model: stored with learn_hyperparameters = %s, this model has %s", learned ? "true" : "false",
-                 learning() ? "true" : "false");
+    PGGPM_ENSURE(learned == learning(), "GP rollout model: stored with learn_hyperparameters = %s, this model has %s",
+                 learned ? "true" : "false", learning() ? "true" : "false");
     const auto seen = r.pod<std::uint64_t>(), since = r.pod<std::uint64_t>();
     LearningStats st;
     st.learnings = r.pod<std::uint64_t>();
