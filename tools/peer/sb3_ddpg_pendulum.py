@@ -12,6 +12,12 @@ tools/peer/requirements-sb3.txt (torch is several GB: never in tools/requirement
           deterministic policy is evaluated as pggpm evaluates it: the mean return over
           reset(seed = 2**31 + i), i < 20. Writes one row per (seed, episode) and one row
           per seed with the first episode whose evaluation mean reaches the threshold.
+  compare SB3's episodes to the threshold (learn's _to_threshold.csv) against a
+          train_pendulum run directory (its runs/<algo>-seed<k>.csv) on the seeds both have:
+          per seed, reached counts, medians and a two-sided Mann-Whitney U p-value (scipy;
+          "never" ranks above every reached value) and a permutation p-value of the
+          difference of medians. The same U test for each seed's mean evaluation over
+          all its episodes (the area under the learning curve).
   record  one SB3 DDPG update on a fixed batch of 64 Pendulum transitions, from SB3's own
           initial networks (seed 0; 16-16 hidden units, the settings above otherwise): the
           networks before, the batch, the networks after (data/reference/sb3_ddpg_update.csv).
@@ -85,7 +91,7 @@ def learn(args):
                 return True
 
         model.learn(total_timesteps=200 * args.episodes, callback=EvalAfterEpisode())
-        first = next((k + 1 for k, m in enumerate(curve) if m >= args.threshold), None)
+        first = first_reaching(curve, args.threshold)
         for k, m in enumerate(curve):
             per_episode.append((seed, k + 1, repr(m)))
         per_seed.append((seed, "never" if first is None else first, repr(curve[-1])))
@@ -100,6 +106,62 @@ def learn(args):
         w.writerows(per_seed)
     reached = sorted(float(s[1]) if s[1] != "never" else np.inf for s in per_seed)
     print(f"reached {sum(np.isfinite(reached))} of {len(reached)}, median {np.median(reached):g}")
+
+
+def first_reaching(curve, threshold):
+    return next((k + 1 for k, m in enumerate(curve) if m >= threshold), None)
+
+
+def compare(args):
+    from scipy.stats import mannwhitneyu
+
+    if not args.sb3_csv.endswith("_to_threshold.csv"):
+        sys.exit(f"compare: --sb3_csv {args.sb3_csv} is not learn's <out>_to_threshold.csv")
+    sb3 = {}
+    with open(args.sb3_csv) as f:
+        for row in csv.DictReader(f):
+            sb3[int(row["seed"])] = None if row["episodes_to_threshold"] == "never" else int(row["episodes_to_threshold"])
+    sb3_auc = {}
+    with open(args.sb3_csv.replace("_to_threshold.csv", "_episodes.csv")) as f:
+        for row in csv.DictReader(f):
+            sb3_auc.setdefault(int(row["seed"]), []).append(float(row["eval_mean"]))
+    ours, ours_auc = {}, {}
+    for seed in sb3:
+        path = f"{args.ours_dir}/runs/{args.algo}-seed{seed}.csv"
+        try:
+            with open(path) as f:
+                curve = [float(row["eval_mean"]) for row in csv.DictReader(f)]
+        except FileNotFoundError:
+            continue
+        ours[seed] = first_reaching(curve, args.threshold)
+        ours_auc[seed] = curve
+    seeds = [s for s in (args.seeds or sorted(sb3)) if s in sb3 and s in ours]
+    if not seeds:
+        sys.exit("compare: no seed is in both runs")
+    show = lambda v: "never" if v is None else str(v)
+    key = lambda v: np.inf if v is None else float(v)
+    print(f"seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}), episodes to {args.threshold:g}")
+    for name, d, auc in (("SB3", sb3, sb3_auc), ("pggpm", ours, ours_auc)):
+        vals = [key(d[s]) for s in seeds]
+        print(f"  {name:6s} {' '.join(show(d[s]) for s in seeds)} | reached {sum(np.isfinite(vals))}/{len(vals)}"
+              f" | median {np.median(vals):g} | mean eval over episodes: median {np.median([np.mean(auc[s]) for s in seeds]):.1f}")
+    a, b = [key(sb3[s]) for s in seeds], [key(ours[s]) for s in seeds]
+    p = mannwhitneyu(a, b, alternative="two-sided").pvalue
+    pa = mannwhitneyu([np.mean(sb3_auc[s]) for s in seeds], [np.mean(ours_auc[s]) for s in seeds],
+                      alternative="two-sided").pvalue
+    print(f"  Mann-Whitney U, two-sided: episodes to threshold p = {p:.3g}; mean eval over episodes p = {pa:.3g}")
+    # The criterion's own statistic: how often does a random relabelling of the pooled seeds
+    # give a difference of medians at least as large? ("never" counts as episodes + 1.)
+    cap = float(max(len(c) for c in sb3_auc.values()) + 1)
+    pooled = np.minimum(np.array(a + b), cap)
+    observed = abs(np.median(pooled[: len(a)]) - np.median(pooled[len(a):]))
+    rng = np.random.default_rng(0)
+    hits = 0
+    for _ in range(args.permutations):
+        perm = rng.permutation(pooled)
+        hits += abs(np.median(perm[: len(a)]) - np.median(perm[len(a):])) >= observed
+    print(f"  difference of medians {observed:g}; permutation p = {(hits + 1) / (args.permutations + 1):.3g}"
+          f" ({args.permutations} relabellings, seeded)")
 
 
 def f32(x):
@@ -162,22 +224,38 @@ def record(args):
     print(f"wrote {len(rows)} values to {args.out}")
 
 
+def parse_seeds(text):
+    """train_pendulum's seed lists: 7, 0-9, 1,3,5, 0-4,10."""
+    seeds = []
+    for part in text.split(","):
+        first, _, last = part.partition("-")
+        seeds.extend(range(int(first), int(last or first) + 1))
+    return seeds
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     lp = sub.add_parser("learn")
-    lp.add_argument("--seeds", type=lambda s: [int(x) for x in s.split(",")], default=list(range(10)))
+    lp.add_argument("--seeds", type=parse_seeds, default=list(range(10)), help="seed list as train_pendulum's: 0-29, 1,3,5")
     lp.add_argument("--episodes", type=int, default=30)
     lp.add_argument("--noise_sigma", type=float, default=0.1)
     lp.add_argument("--eval_episodes", type=int, default=20)
     lp.add_argument("--threshold", type=float, default=-200)
     lp.add_argument("--out", default="out/sb3_ddpg")
+    cp = sub.add_parser("compare")
+    cp.add_argument("--sb3_csv", default="out/sb3_ddpg_to_threshold.csv", help="learn's _to_threshold.csv")
+    cp.add_argument("--ours_dir", required=True, help="a train_pendulum --out directory")
+    cp.add_argument("--algo", default="ddpg", help="the runs/<algo>-seed<k>.csv to read")
+    cp.add_argument("--seeds", type=parse_seeds, default=None, help="a subset (default: every seed of both)")
+    cp.add_argument("--threshold", type=float, default=-200)
+    cp.add_argument("--permutations", type=int, default=20000)
     rp = sub.add_parser("record")
     rp.add_argument("--out", default="data/reference/sb3_ddpg_update.csv")
     rp.add_argument("--net_arch", type=lambda s: [int(x) for x in s.split(",")], default=[16, 16],
                     help="hidden sizes of both networks (default 16,16: a small fixture, the same arithmetic)")
     args = p.parse_args()
-    learn(args) if args.command == "learn" else record(args)
+    {"learn": learn, "compare": compare, "record": record}[args.command](args)
 
 
 if __name__ == "__main__":
