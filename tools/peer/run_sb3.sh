@@ -3,7 +3,7 @@
 # Runs tools/peer/sb3_ddpg_pendulum.py in its own virtualenv (.venv-peer at the repository
 # root, made from tools/peer/requirements-sb3.txt on first use and brought up to date when
 # that file changes; several GB).
-#   bash tools/peer/run_sb3.sh learn --seeds 0-29 --noise_sigma 0.1 --out out/sb3_ddpg
+#   bash tools/peer/run_sb3.sh learn --seeds 0-59 --noise_sigma 0.1 --out out/sb3_ddpg
 #   bash tools/peer/run_sb3.sh compare --sb3_csv out/sb3_ddpg_to_threshold.csv --ours_dir /tmp/ddpg_sb3_settings
 #   bash tools/peer/run_sb3.sh record    # re-records data/reference/sb3_ddpg_update.csv
 set -euo pipefail

@@ -7,8 +7,10 @@ tools/peer/requirements-sb3.txt (torch is several GB: never in tools/requirement
 
   learn   SB3 DDPG with train_pendulum's comparison settings (128-128 networks, batch 64,
           tau 0.02, learning rate 1e-3 for both networks, gamma 0.98, 200 uniform warm-up
-          steps, one update per step, Gaussian noise of --noise_sigma in SB3's [-1, 1]
-          action space, which is --noise_sigma of train_pendulum). After every episode the
+          steps (SB3 adds the noise to these too), one update per step, Gaussian noise of
+          --noise_sigma in SB3's [-1, 1] action space, which is --noise_sigma of
+          train_pendulum). After every episode (at SB3's callback, one update before the
+          episode's last; --eval_after_update: after it, as train_pendulum) the
           deterministic policy is evaluated as pggpm evaluates it: the mean return over
           reset(seed = 2**31 + i), i < 20. Writes one row per (seed, episode) and one row
           per seed with the first episode whose evaluation mean reaches the threshold.
@@ -85,10 +87,26 @@ def learn(args):
         curve = []
 
         class EvalAfterEpisode(BaseCallback):
+            # SB3 calls _on_step after env.step, before it stores the transition and before
+            # that step's update. --eval_after_update waits for the update (the next
+            # rollout's start, or the end of training), which is when train_pendulum evaluates.
+            pending = False
+
             def _on_step(self):
                 if self.locals["dones"][0]:
-                    curve.append(evaluate(self.model, eval_envs))
+                    if args.eval_after_update:
+                        self.pending = True
+                    else:
+                        curve.append(evaluate(self.model, eval_envs))
                 return True
+
+            def _on_rollout_start(self):
+                if self.pending:
+                    curve.append(evaluate(self.model, eval_envs))
+                    self.pending = False
+
+            def _on_training_end(self):
+                self._on_rollout_start()
 
         model.learn(total_timesteps=200 * args.episodes, callback=EvalAfterEpisode())
         first = first_reaching(curve, args.threshold)
@@ -243,6 +261,9 @@ def main():
     lp.add_argument("--eval_episodes", type=int, default=20)
     lp.add_argument("--threshold", type=float, default=-200)
     lp.add_argument("--out", default="out/sb3_ddpg")
+    lp.add_argument("--eval_after_update", action="store_true",
+                    help="evaluate after the episode's last update, as train_pendulum does (default: at SB3's "
+                    "callback, one update before)")
     cp = sub.add_parser("compare")
     cp.add_argument("--sb3_csv", default="out/sb3_ddpg_to_threshold.csv", help="learn's _to_threshold.csv")
     cp.add_argument("--ours_dir", required=True, help="a train_pendulum --out directory")
