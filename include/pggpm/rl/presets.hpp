@@ -34,10 +34,18 @@ inline gp::TransitionRewardGPConfig default_model_config() {
 ///   * actor weight decay 1e-3 (default 0): keeps the tanh output out of saturation,
 ///     where the actor's gradient vanishes and it stays pinned at full torque;
 ///   * branches from s' (start_from_next): one step beyond the real data;
+///   * ten-step imagined branches (rollout.horizon 10; default 1): the model's states
+///     beyond the data are what a replay buffer cannot give;
+///   * the reward GP's reward (rollout.known_reward false), the paper's full model, with
+///     ARD length-scales (0.8, 0.8, 3, 3) on [cos θ, sin θ, θ̇, u] (the paper's isotropic
+///     4 fits cos θ and sin θ, which span [−1, 1], too loosely);
 ///   * Δs transition targets (default_model_config()).
 inline LoopConfig pendulum_comparison_config() {
   LoopConfig c;
   c.model = default_model_config();
+  c.model.reward.kernel.length_scales = Eigen::Vector4d(0.8, 0.8, 3.0, 3.0);
+  c.augmentation.rollout.horizon = 10;
+  c.augmentation.rollout.known_reward = false;
   c.agent.actor_hidden = {128, 128};
   c.agent.critic_hidden = {128, 128};
   c.agent.batch_size = 64;

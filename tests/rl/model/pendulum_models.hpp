@@ -77,10 +77,12 @@ struct TruePendulumModel {
 };
 
 /// Predicts next = obs + drift (θ̇ += 1 by default) with variance = θ̇ of the input; the
-/// reward is −1 with variance `reward_variance`. For the early-stop and projection tests.
+/// reward is `reward_value` (−1) with variance `reward_variance`. For the early-stop and
+/// projection tests.
 struct DriftModel {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   Eigen::Vector3d drift = Eigen::Vector3d(0, 0, 1);
+  double reward_value = -1.0;
   double reward_variance = 0.0;
   double nan_above = INFINITY;  // predicts NaN when the input θ̇ exceeds this
 
@@ -91,7 +93,7 @@ struct DriftModel {
       next.col(j) = obs.col(j).cwiseProduct(scale) + drift;
       if (obs(2, j) > nan_above) next(0, j) = NAN;
       if (next_var.size() > 0) next_var[j] = obs(2, j);
-      if (reward.size() > 0) reward[j] = -1.0;
+      if (reward.size() > 0) reward[j] = reward_value;
       if (reward_var.size() > 0) reward_var[j] = reward_variance;
     }
   }

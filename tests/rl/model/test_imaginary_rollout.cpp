@@ -185,6 +185,29 @@ TEST(ImaginaryRollout, NonFinitePredictionStopsTheBranch) {
   for (Eigen::Index i = 0; i < out.size(); ++i) EXPECT_TRUE(out.next_observation(i).allFinite());
 }
 
+// A prediction finite in double but beyond float's range stops the branch too (storing
+// it would round it to infinity, which the float replay buffer refuses).
+TEST(ImaginaryRollout, PredictionBeyondTheStoredPrecisionStopsTheBranch) {
+  DriftModel model;
+  model.reward_value = -1e39;
+  ImaginaryRolloutConfig config;
+  config.horizon = 3;
+  config.noise_sigma = 0;
+  config.known_reward = false;
+  ImaginaryRollout<Pendulum> rollout(config, kLow, kHigh, 2);
+  const Eigen::MatrixXd starts = pendulum_starts(2);
+  ReplayBuffer<float> out(3, 1, 100);
+  Pcg64 rng(1);
+  const RolloutStats stats = rollout.run(starts, Policy{}, model, rng, out);
+  EXPECT_EQ(stats.transitions, 0u);
+  EXPECT_EQ(stats.stopped_invalid, 2u);
+  EXPECT_EQ(out.size(), 0);
+  // In double precision the same prediction is representable and stored.
+  ImaginaryRollout<Pendulum, double> wide(config, kLow, kHigh, 2);
+  ReplayBuffer<double> out_double(3, 1, 100);
+  EXPECT_EQ(wide.run(starts, Policy{}, model, rng, out_double).transitions, 6u);
+}
+
 TEST(ImaginaryRollout, SampledPredictionsHaveThePredictedSpread) {
   TruePendulumModel model;
   model.variance = 0.04;  // σ = 0.2

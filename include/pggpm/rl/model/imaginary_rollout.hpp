@@ -11,7 +11,7 @@
 //                                                  action dimension, branch order
 //     (m, v, r̂, w) ← M.predict(x_t, a_t)          mean / variance of x_{t+1} and r
 //     stop the branch (store nothing) if v > max_variance or (reward model) w >
-//       max_variance, or the prediction is not finite
+//       max_variance, or the prediction is not finite (in Scalar)
 //     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
 //     r_t ← Env::reward(x_t, a_t) (known reward)  or r̂ (+ √w ε'' when sampling)
 //     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = false)}
@@ -204,6 +204,11 @@ class ImaginaryRollout {
         }
         if (config_.project) Env::project_observation(s_next);
         for (Index i = 0; i < S; ++i) s_next[i] = to_scalar(s_next[i]);
+        // A prediction beyond Scalar's range (finite in double) is as unusable as NaN.
+        if (!s_next.allFinite() || !std::isfinite(to_scalar(r))) {
+          ++stats.stopped_invalid;
+          continue;
+        }
         out.add(s, a, r, s_next, false);
         ++stats.transitions;
         for (Index i = 0; i < S; ++i) x_(i, kept) = s_next[i];
