@@ -5,22 +5,24 @@
 # each over the same seeds; prints a Markdown table (episodes to an evaluation mean
 # ≥ −200 and the final evaluation mean) and leaves every run in <out>/<row>/.
 #   bash tools/ablation.sh [--seeds 0-19] [--episodes 30] [--out out/ablation] [--rows a,b]
+#                          [--table-only]   (the table of the runs already in <out>)
 # Needs a release build (cmake --preset release && cmake --build --preset release
 # --target train_pendulum); TRAIN_PENDULUM overrides the binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seeds=0-19 episodes=30 out=out/ablation only=""
+seeds=0-19 episodes=30 out=out/ablation only="" table_only=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seeds) seeds="$2"; shift 2 ;;
     --episodes) episodes="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --rows) only="$2"; shift 2 ;;
+    --table-only) table_only=1; shift ;;
     *) echo "ablation: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 tp="${TRAIN_PENDULUM:-build/release/apps/train_pendulum/train_pendulum}"
-[[ -x "$tp" ]] || { echo "ablation: no train_pendulum at '$tp' (build the release preset first)" >&2; exit 2; }
+[[ $table_only == 1 || -x "$tp" ]] || { echo "ablation: no train_pendulum at '$tp' (build the release preset first)" >&2; exit 2; }
 
 # name | flags added to train_pendulum's defaults
 rows=(
@@ -39,7 +41,7 @@ rows=(
 mkdir -p "$out"
 for row in "${rows[@]}"; do
   name="${row%%|*}" flags="${row#*|}"
-  if [[ -n "$only" && ",$only," != *",$name,"* ]]; then continue; fi
+  if [[ $table_only == 1 || (-n "$only" && ",$only," != *",$name,"*) ]]; then continue; fi
   echo "ablation: $name: train_pendulum $flags --seeds $seeds --episodes $episodes" >&2
   rm -rf "${out:?}/$name"
   # shellcheck disable=SC2086
@@ -58,7 +60,7 @@ for row in rows:
     if not os.path.exists(path):
         continue
     a = json.load(open(path))["algorithms"][0]
-    e = a["episodes_to_threshold"]
+    e = {k: (v if isinstance(v, (int, float)) else float("inf")) for k, v in a["episodes_to_threshold"].items()}
     per = " ".join(str(s["episodes_to_threshold"]) if s["episodes_to_threshold"] is not None else "never"
                    for s in a["per_seed"])
     f = a["final_eval_mean"]

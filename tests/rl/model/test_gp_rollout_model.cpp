@@ -137,6 +137,25 @@ void drive(Augmentation& acc, ReplayBuffer<float>& real, int from, int to) {
   }
 }
 
+// The model part re-learns at the fit itself (has_relearn_v), not in the next prediction.
+TEST(GPRolloutModel, TheModelPartLearnsAtTheFit) {
+  static_assert(has_relearn_v<Model>, "GPRolloutModel re-learns its hyper-parameters");
+  Augmentation acc = learning_augmentation(1);
+  Pendulum env;
+  Pendulum::Observation s = env.reset(std::uint64_t{0});
+  Pcg64 rng(2);
+  bool fitted = false;
+  for (int t = 0; t < 100; ++t) {  // no rollout, no prediction: only the fit at step 100
+    const Pendulum::Action a(rng.uniform(-2, 2));
+    const auto r = env.step(a);
+    fitted = acc.on_real_transition(s, a, r.reward, r.observation);
+    s = r.observation;
+  }
+  ASSERT_TRUE(fitted);
+  EXPECT_EQ(acc.model().learning_stats().learned_at, 100u);
+  EXPECT_FALSE(acc.model().relearn_due());
+}
+
 TEST(GPRolloutModel, LearnsHyperparametersWhenTheDataHasGrownAndRebuildsFromIt) {
   Augmentation acc = learning_augmentation(1);
   ReplayBuffer<float> real(3, 1, 10000);

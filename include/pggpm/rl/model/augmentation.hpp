@@ -231,6 +231,7 @@ class ModelAugmentation {
       const Index k = order_[static_cast<std::size_t>(i)];
       model_.add(buffer_.observation(k), buffer_.action(k), buffer_.reward(k), buffer_.next_observation(k));
     }
+    if constexpr (has_relearn_v<Model>) model_.relearn_if_due();  // hyper-parameters, if due
     buffer_.clear();
     ++stats_.fits;
   }

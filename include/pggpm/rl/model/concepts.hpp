@@ -62,7 +62,18 @@ struct has_fit_members<
                 decltype(std::declval<const M&>().empty()), decltype(std::declval<const M&>().transition_basis_size()),
                 decltype(std::declval<const M&>().reward_basis_size()), decltype(std::declval<const M&>().save()),
                 decltype(std::declval<M&>().load(std::string_view{}))>> : std::true_type {};
+
+template <class M, class = void>
+struct has_relearn : std::false_type {};
+template <class M>
+struct has_relearn<M, std::void_t<decltype(std::declval<M&>().relearn_if_due())>> : std::true_type {};
 }  // namespace detail
+
+/// True when a fittable model can also re-learn its own hyper-parameters
+/// (`relearn_if_due()`, as GPRolloutModel can): the model part calls it after each fit,
+/// so the cost falls at fit time, not inside the next prediction.
+template <class M>
+inline constexpr bool has_relearn_v = detail::has_relearn<M>::value;
 
 /// True when M provides the batched predict() of a rollout model.
 template <class M>
