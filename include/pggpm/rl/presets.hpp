@@ -37,8 +37,8 @@ inline gp::TransitionRewardGPConfig default_model_config() {
 ///   * ten-step imagined branches (rollout.horizon 10; default 1): the model's states
 ///     beyond the data are what a replay buffer cannot give;
 ///   * the reward GP's reward (rollout.known_reward false), the paper's full model, with
-///     ARD length-scales (0.8, 0.8, 3, 3) on [cos θ, sin θ, θ̇, u] (the paper's isotropic
-///     4 fits cos θ and sin θ, which span [−1, 1], too loosely);
+///     ARD length-scales (0.8, 0.8, 3, 3) on [cos θ, sin θ, θ̇, u]: with the paper's
+///     isotropic 4 some seeds never reach −200 (docs/ablation.md);
 ///   * Δs transition targets (default_model_config()).
 inline LoopConfig pendulum_comparison_config() {
   LoopConfig c;
