@@ -19,8 +19,9 @@
 // each input from its one length-scale) and noise by maximising the log marginal
 // likelihood of an evenly strided subset (hyperparameter_subset points, in the GPs' units)
 // from the current values (gp/hyperparameter_fit.hpp, its default bounds), then rebuilds both GPs with them from the
-// stored transitions added since the last reset(), in their order. relearn_if_due() does it; the first predict() after
-// a fit calls it, so with learning on that one predict() allocates and takes the fit's time. The stored transitions,
+// stored transitions added since the last reset(), in their order. relearn_if_due() does it: ModelAugmentation
+// calls it at the end of every fit (has_relearn_v, concepts.hpp), so predict() never learns; a caller that adds
+// transitions itself calls it before predicting. The stored transitions,
 // counters and what the last learning found are part of the record ("GPRM" v1, which wraps the GP pair's "DYNM"
 // record); a bare "DYNM" record (what this model saved before) still loads when learning is off.
 //
@@ -123,7 +124,6 @@ class GPRolloutModel {
   void predict(const Eigen::Ref<const Eigen::MatrixXd>& obs, const Eigen::Ref<const Eigen::MatrixXd>& act,
                Eigen::Ref<Eigen::MatrixXd> next, Eigen::Ref<Eigen::RowVectorXd> next_var,
                Eigen::Ref<Eigen::RowVectorXd> reward, Eigen::Ref<Eigen::RowVectorXd> reward_var) {
-    relearn_if_due();
     const Eigen::Index n = obs.cols();
     PGGPM_ENSURE(n <= mean_.cols(), "GPRolloutModel::predict: batch of %lld, at most %lld", static_cast<long long>(n),
                  static_cast<long long>(mean_.cols()));
