@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The DDPG update (targets, critic step, actor step, soft updates) and single-observation
+// The DDPG update (targets, critic step, actor step, soft updates), the same agent with
+// TD3's options (rl::td3_config: twin critics, target smoothing, actor delay 2), and single-observation
 // actor inference (DDPG::act and nn::FrozenPolicy::act), with two rooflines in the same
 // binary: a large square GEMM (compute) and one pass over the frozen policy's weights
 // (memory: single-observation inference reads each weight once for two flops, so it is
@@ -9,7 +10,8 @@
 //
 // Counters: flops = arithmetic of the matrix products (multiply-adds × 2); GFLOPS =
 // flops / time; GBps = bytes of weights read / time. Quote the update cases as GFLOPS /
-// GEMM GFLOPS of the same run, inference also as WeightStream time / inference time.
+// GEMM GFLOPS of the same run, TD3 as TD3Update time / DDPGUpdate time at the same sizes,
+// inference also as WeightStream time / inference time.
 // GCC 12 + Eigen 3.4 + AVX-512 report a false -Wmaybe-uninitialized inside Eigen's float
 // GEMM packing; it can only be silenced before the first Eigen include.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -39,14 +41,16 @@ double macs(const std::vector<int>& sizes) {
   return m;
 }
 
+// One agent update on a fixed Pendulum-shaped batch; td3: with rl::td3_config's options.
 template <class Scalar>
-void BM_DDPGUpdate(benchmark::State& state) {
+void update_benchmark(benchmark::State& state, bool td3) {
   const int h1 = static_cast<int>(state.range(0)), h2 = static_cast<int>(state.range(1));
   const int n = static_cast<int>(state.range(2));
   DDPGConfig config;
   config.actor_hidden = {h1, h2};
   config.critic_hidden = {h1, h2};
   config.batch_size = n;
+  if (td3) config = td3_config(config);
   Pcg64 rng(1);
   DDPG<Scalar> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
   ReplayBuffer<Scalar> replay(3, 1, 10000);
@@ -61,14 +65,27 @@ void BM_DDPGUpdate(benchmark::State& state) {
     const auto stats = agent.update(batch);
     benchmark::DoNotOptimize(stats);
   }
-  // Actor (3→h1→h2→1), critic (4→h1→h2→1). Forward passes: target actor, target critic,
-  // critic, actor, critic; backward: critic ∂W and ∂x (critic step; no ∂x into layer 0),
-  // critic ∂x (actor step), actor ∂W and ∂x.
+  // Actor (3→h1→h2→1), critic (4→h1→h2→1). The critic step: forward passes of the target
+  // actor, the target critic(s) and the critic(s), backward ∂W and ∂x of the critic(s) (no
+  // ∂x into layer 0). The actor step (every policy_delay-th update): forward of the actor
+  // and the critic, backward critic ∂x, actor ∂W and ∂x.
   const double actor = macs({3, h1, h2, 1}), critic = macs({4, h1, h2, 1});
-  const double fwd = 2 * actor + 3 * critic;
-  const double bwd = (2 * critic - 4.0 * h1) + critic + (2 * actor - 3.0 * h1);
-  const double flops = 2 * (fwd + bwd) * n;
+  const double critics = config.twin_critics ? 2 : 1;
+  const double critic_step = actor + 2 * critics * critic + critics * (2 * critic - 4.0 * h1);
+  const double actor_step = actor + critic + critic + (2 * actor - 3.0 * h1);
+  const double flops = 2 * (critic_step + actor_step / config.policy_delay) * n;
   state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+template <class Scalar>
+void BM_DDPGUpdate(benchmark::State& state) {
+  update_benchmark<Scalar>(state, false);
+}
+
+// The TD3 options at the same sizes: compare its time with BM_DDPGUpdate's.
+template <class Scalar>
+void BM_TD3Update(benchmark::State& state) {
+  update_benchmark<Scalar>(state, true);
 }
 
 // A single-observation DDPG agent on Pendulum's dimensions with h1-h2 networks.
@@ -205,6 +222,13 @@ BENCHMARK_TEMPLATE(BM_DDPGUpdate, float)
     ->Args({256, 256, 256})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_DDPGUpdate, double)->Args({400, 300, 64})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_TD3Update, float)
+    ->Args({400, 300, 64})
+    ->Args({400, 300, 256})
+    ->Args({256, 256, 64})
+    ->Args({256, 256, 256})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_TD3Update, double)->Args({400, 300, 64})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_ActorInference, float)->Args({400, 300})->Args({256, 256})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FrozenPolicyInference)
     ->ArgNames({"h1", "h2", "skip"})

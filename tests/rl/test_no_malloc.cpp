@@ -11,10 +11,11 @@
 namespace pggpm::rl {
 namespace {
 
+// td3: the agent with TD3's options (twin critics, target smoothing, delayed actor).
 template <class Scalar>
-void run(int batch_size) {
+void run(int batch_size, bool td3 = false) {
   Pcg64 rng(1);
-  DDPGConfig config;
+  DDPGConfig config = td3 ? td3_config(DDPGConfig{}) : DDPGConfig{};
   config.batch_size = batch_size;
   DDPG<Scalar> agent(3, Eigen::VectorXd::Constant(1, -2), Eigen::VectorXd::Constant(1, 2), config, rng);
   ReplayBuffer<Scalar> replay(3, 1, 1000);
@@ -44,6 +45,8 @@ void run(int batch_size) {
 TEST(NoMalloc, DDPGFloat64) { run<float>(64); }
 TEST(NoMalloc, DDPGFloat256) { run<float>(256); }
 TEST(NoMalloc, DDPGDouble64) { run<double>(64); }
+TEST(NoMalloc, TD3Float256) { run<float>(256, true); }
+TEST(NoMalloc, TD3Double64) { run<double>(64, true); }
 
 // The guard must be live in this build, or the tests above prove nothing.
 TEST(NoMalloc, GuardFires) { PGGPM_EXPECT_MALLOC_GUARD_FIRES(); }

@@ -16,6 +16,19 @@
 //            taking the action rows; the critic's parameters are not touched
 //   targets  θ' ← τ θ + (1 − τ) θ'
 //
+// TD3's three changes (Fujimoto et al. 2018; docs/spec.md §6.7) are options of the same
+// agent, all off by default (then the agent is this DDPG draw for draw and bit for bit);
+// td3_config() turns on the TD3 paper's values:
+//   twin_critics         two critics Q1, Q2 (each with its target and Adam);
+//                        y_i = r_i + γ (1 − terminated_i) min(Q1', Q2')(s'_i, ã_i),
+//                        L_Q = MSE(Q1, y) + MSE(Q2, y) (summed, as stable-baselines3);
+//                        the actor maximises Q1
+//   target_policy_noise  ã_i = clip(π'_tanh(s'_i) + clip(ε_i, −c, c), −1, 1) in the actor's
+//                        [−1, 1], ε ~ N(0, σ̃²) per entry, drawn from the agent's own
+//                        generator (seeded from the constructor's rng only when σ̃ > 0)
+//   policy_delay         the actor step and all soft target updates on every d-th
+//                        update only (the k-th update, k = 1, 2, ..., when k mod d = 0)
+//
 // update(batch) does one step of all of it and does not care where the batch came
 // from (real replay, imaginary replay, a mix). act() and update() allocate nothing and
 // run with denormals flushed to zero (see nn/denormals.hpp). DDPG<float>::act evaluates
@@ -27,6 +40,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -34,6 +49,7 @@
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/io/binary.hpp"
+#include "pggpm/io/rng_record.hpp"
 #include "pggpm/nn/adam.hpp"
 #include "pggpm/nn/denormals.hpp"
 #include "pggpm/nn/detail/matvec.hpp"
@@ -65,6 +81,16 @@ struct DDPGConfig {
   /// The critic sees actions in the actor's [−1, 1] (stable-baselines3); false: in the
   /// environment's units (cleanrl, the DDPG paper). docs/measurements.md §1.
   bool normalized_critic_actions = true;
+  // TD3 (docs/spec.md §6.7; td3_config() sets the TD3 paper's values). All off: DDPG.
+  /// Two critics; the target takes their minimum, the loss sums their MSEs.
+  bool twin_critics = false;
+  /// σ̃ of the target-policy smoothing noise, a fraction of the action half-range (the
+  /// actor's [−1, 1] units, like the exploration noise); 0 = off.
+  double target_policy_noise = 0.0;
+  /// c: the smoothing noise is clipped to [−c, c] (same units) before it is added.
+  double target_noise_clip = 0.5;
+  /// The actor and the targets are updated on every policy_delay-th update only.
+  int policy_delay = 1;
 
   void validate() const {
     for (int h : actor_hidden) PGGPM_ENSURE(h >= 1, "DDPGConfig.actor_hidden sizes must be positive (got %d)", h);
@@ -83,12 +109,33 @@ struct DDPGConfig {
                  max_grad_norm);
     PGGPM_ENSURE(batch_size >= 1, "DDPGConfig.batch_size must be at least 1 (got %d)", batch_size);
     PGGPM_ENSURE(std::isfinite(final_layer_init), "DDPGConfig.final_layer_init must be finite");
+    PGGPM_ENSURE(target_policy_noise >= 0 && std::isfinite(target_policy_noise),
+                 "DDPGConfig.target_policy_noise must be >= 0 (got %g)", target_policy_noise);
+    PGGPM_ENSURE(target_noise_clip >= 0 && std::isfinite(target_noise_clip),
+                 "DDPGConfig.target_noise_clip must be >= 0 (got %g)", target_noise_clip);
+    PGGPM_ENSURE(policy_delay >= 1, "DDPGConfig.policy_delay must be at least 1 (got %d)", policy_delay);
   }
+
+  /// Whether any of TD3's options is on.
+  bool td3_options() const { return twin_critics || target_policy_noise > 0 || policy_delay != 1; }
 };
 
+/// `base` with TD3's three changes at the TD3 paper's values (as stable-baselines3's TD3):
+/// twin critics, target-policy smoothing σ̃ = 0.2 clipped at c = 0.5, actor delay 2.
+inline DDPGConfig td3_config(DDPGConfig base) {
+  base.twin_critics = true;
+  base.target_policy_noise = 0.2;
+  base.target_noise_clip = 0.5;
+  base.policy_delay = 2;
+  return base;
+}
+
 struct DDPGUpdateStats {
-  double critic_loss = 0;  ///< L_Q before the step
-  double actor_loss = 0;   ///< L_π = −mean Q(s, π(s)) after the critic step, before the actor step
+  double critic_loss = 0;  ///< L_Q before the step (twin critics: the sum of both MSEs)
+  /// L_π = −mean Q(s, π(s)) after the critic step, before the actor step; NaN on the
+  /// updates that leave the actor alone (policy_delay > 1).
+  double actor_loss = 0;
+  bool actor_updated = true;  ///< this update stepped the actor and the targets
 };
 
 template <class Scalar = float>
@@ -100,7 +147,10 @@ class DDPG {
   using Row = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
   using Network = nn::MLP<Scalar>;
 
-  /// Networks initialised from `rng` (actor, then critic; targets are copies).
+  /// Networks initialised from `rng` (actor, then critic, then with twin_critics the
+  /// second critic; targets are copies); with target_policy_noise > 0, one more draw of
+  /// `rng` seeds the agent's smoothing-noise generator. Without the TD3 options `rng`
+  /// is drawn exactly as by plain DDPG.
   DDPG(Index observation_dim, const Eigen::VectorXd& action_low, const Eigen::VectorXd& action_high,
        const DDPGConfig& config, Pcg64& rng)
       : config_((config.validate(), config)),
@@ -112,8 +162,7 @@ class DDPG {
         target_critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
         actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8,
                                                                   config.actor_weight_decay, config.max_grad_norm}),
-        critic_optimizer_(critic_.parameter_count(), nn::AdamConfig{config.critic_learning_rate, 0.9, 0.999, 1e-8,
-                                                                    config.critic_weight_decay, config.max_grad_norm}) {
+        critic_optimizer_(critic_.parameter_count(), critic_adam_config(config)) {
     PGGPM_ENSURE(observation_dim >= 1, "DDPG: observation_dim must be positive");
     PGGPM_ENSURE(action_low.size() >= 1 && action_low.size() == action_high.size(),
                  "DDPG: action bounds must be non-empty and of equal length (%lld, %lld)",
@@ -130,6 +179,17 @@ class DDPG {
     target_actor_.copy_parameters_from(actor_);
     target_critic_.copy_parameters_from(critic_);
     const Index n = config.batch_size;
+    if (config.twin_critics) {
+      critic2_.emplace(critic_.shape(), n);
+      nn::initialize(*critic2_, rng, init);
+      target_critic2_.emplace(critic_.shape(), n);
+      target_critic2_->copy_parameters_from(*critic2_);
+      critic2_optimizer_.emplace(critic_.parameter_count(), critic_adam_config(config));
+    }
+    if (config.target_policy_noise > 0) {
+      smoothing_rng_.emplace(rng.next_u64());
+      smoothed_actions_ = Matrix::Zero(action_dim_, n);
+    }
     critic_input_ = Matrix::Zero(observation_dim + action_dim_, n);
     dq_dinput_ = Matrix::Zero(observation_dim + action_dim_, n);
     targets_ = Row::Zero(n);
@@ -163,7 +223,37 @@ class DDPG {
   const Network& target_critic() const { return target_critic_; }
   nn::Adam<Scalar>& actor_optimizer() { return actor_optimizer_; }
   nn::Adam<Scalar>& critic_optimizer() { return critic_optimizer_; }
+  /// The second critic Q2, its target and its optimiser (twin_critics only).
+  Network& critic2() {
+    require_twin();
+    return *critic2_;
+  }
+  Network& target_critic2() {
+    require_twin();
+    return *target_critic2_;
+  }
+  const Network& critic2() const {
+    require_twin();
+    return *critic2_;
+  }
+  const Network& target_critic2() const {
+    require_twin();
+    return *target_critic2_;
+  }
+  nn::Adam<Scalar>& critic2_optimizer() {
+    require_twin();
+    return *critic2_optimizer_;
+  }
+  /// The target-policy smoothing generator (target_policy_noise > 0 only).
+  const Pcg64& smoothing_rng() const {
+    PGGPM_ENSURE(smoothing_rng_.has_value(), "DDPG: no smoothing generator (target_policy_noise is 0)");
+    return *smoothing_rng_;
+  }
   std::uint64_t updates() const { return updates_; }
+  /// Whether the next update() steps the actor and the targets: the k-th update
+  /// (k = updates() + 1) does when k mod policy_delay = 0, stable-baselines3's and the
+  /// TD3 paper's count (with delay 2: the 2nd, 4th, ...).
+  bool actor_update_due() const { return (updates_ + 1) % static_cast<std::uint64_t>(config_.policy_delay) == 0; }
 
   /// The deterministic policy π(s) for one observation (any real scalar type).
   template <class DerivedObs, class DerivedAct>
@@ -219,23 +309,32 @@ class DDPG {
     actions = (action_scale_.asDiagonal() * out).colwise() + action_center_;
   }
 
-  /// One DDPG step on `batch` (any size 1..batch_size): critic step, actor step, soft
-  /// target updates.
+  /// One DDPG step on `batch` (any size 1..batch_size): critic step (both critics with
+  /// twin_critics), then, when actor_update_due(), actor step and soft target updates.
   /// Runs with denormals flushed to zero (nn/denormals.hpp), restored on return.
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch) {
     const nn::ScopedFlushDenormals flush;
     DDPGUpdateStats stats;
     stats.critic_loss = critic_loss_and_gradient(batch);
     critic_optimizer_.step(critic_.parameters(), critic_.gradient());
-    stats.actor_loss = actor_loss_and_gradient(batch.observations);
-    actor_optimizer_.step(actor_.parameters(), actor_.gradient());
-    soft_update_targets();
+    if (critic2_) critic2_optimizer_->step(critic2_->parameters(), critic2_->gradient());
+    stats.actor_updated = actor_update_due();
+    if (stats.actor_updated) {
+      stats.actor_loss = actor_loss_and_gradient(batch.observations);
+      actor_optimizer_.step(actor_.parameters(), actor_.gradient());
+      soft_update_targets();
+    } else {
+      stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    }
     ++updates_;
     check_finite(stats);
     return stats;
   }
 
-  /// y = r + γ(1 − d) Q'(s', π'(s')) into `targets` (1×n).
+  /// y = r + γ(1 − d) Q'(s', π'(s')) into `targets` (1×n); with twin_critics the minimum
+  /// of Q1' and Q2'; with target_policy_noise > 0 at the smoothed target action ã, which
+  /// draws A×n normals from the smoothing generator (column by column: sample j's A
+  /// entries, then sample j+1's).
   void compute_targets(const ReplayBatch<Scalar>& batch, Eigen::Ref<Row> targets) {
     const Index n = check_batch(batch);
     PGGPM_ENSURE(targets.size() == n, "DDPG::compute_targets: targets has %lld entries, batch %lld",
@@ -243,14 +342,33 @@ class DDPG {
     auto input = critic_input_.leftCols(n);
     const auto next_action = target_actor_.forward(batch.next_observations);
     input.topRows(observation_dim_) = batch.next_observations;
-    set_critic_actions_from_tanh(next_action, input);
+    if (smoothing_rng_) {
+      // ã = clip(t + clip(σ̃ z, −c, c), −1, 1), z ~ N(0, 1), in the actor's tanh units.
+      const double sigma = config_.target_policy_noise, c = config_.target_noise_clip;
+      auto smoothed = smoothed_actions_.leftCols(n);
+      for (Index j = 0; j < n; ++j)
+        for (Index i = 0; i < action_dim_; ++i) {
+          const Scalar eps = static_cast<Scalar>(std::clamp(sigma * smoothing_rng_->normal(), -c, c));
+          smoothed(i, j) = std::clamp(next_action(i, j) + eps, Scalar(-1), Scalar(1));
+        }
+      set_critic_actions_from_tanh(smoothed, input);
+    } else {
+      set_critic_actions_from_tanh(next_action, input);
+    }
     const auto q_next = target_critic_.forward(input);
     const Scalar gamma = static_cast<Scalar>(config_.gamma);
-    targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array();
+    if (target_critic2_) {
+      const auto q2_next = target_critic2_->forward(input);
+      targets = batch.rewards.array() +
+                gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array().min(q2_next.row(0).array());
+    } else {
+      targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array();
+    }
   }
 
   /// Critic loss L_Q of `batch` against the target networks; leaves ∂L_Q/∂θ_Q in
-  /// critic().gradient() (overwritten).
+  /// critic().gradient() (overwritten), with twin_critics ∂L_Q/∂θ_Q2 in
+  /// critic2().gradient() and L_Q the sum of both critics' MSEs.
   double critic_loss_and_gradient(const ReplayBatch<Scalar>& batch) {
     const Index n = check_batch(batch);
     auto y = targets_.leftCols(n);
@@ -261,13 +379,8 @@ class DDPG {
       input.bottomRows(action_dim_) =
           action_scale_.cwiseInverse().asDiagonal() * (batch.actions.colwise() - action_center_);
     else input.bottomRows(action_dim_) = batch.actions;
-    const auto q = critic_.forward(input);
-    auto dloss_dq = dloss_dq_.leftCols(n);
-    dloss_dq = q.row(0) - y;
-    const double loss = static_cast<double>(dloss_dq.squaredNorm()) / static_cast<double>(n);
-    dloss_dq *= Scalar(2) / static_cast<Scalar>(n);
-    critic_.zero_gradient();
-    critic_.backward(dloss_dq, dq_dinput_.leftCols(0), true);  // no ∂L/∂input needed
+    double loss = mse_and_gradient(critic_, input, y);
+    if (critic2_) loss += mse_and_gradient(*critic2_, input, y);
     return loss;
   }
 
@@ -308,13 +421,15 @@ class DDPG {
     if (!std::isfinite(stats.critic_loss)) {
       std::snprintf(loss, sizeof(loss), "critic loss %g", stats.critic_loss);
       cause = loss;
-    } else if (!std::isfinite(stats.actor_loss)) {
+    } else if (stats.actor_updated && !std::isfinite(stats.actor_loss)) {
       std::snprintf(loss, sizeof(loss), "actor loss %g", stats.actor_loss);
       cause = loss;
     } else if (!critic_.parameters().allFinite()) {
       cause = "critic parameters not finite";
     } else if (!actor_.parameters().allFinite()) {
       cause = "actor parameters not finite";
+    } else if (critic2_ && !critic2_->parameters().allFinite()) {
+      cause = "second critic parameters not finite";
     }
     PGGPM_ENSURE(cause == nullptr, "DDPG diverged at update %llu (%s)", static_cast<unsigned long long>(updates_),
                  cause ? cause : "");
@@ -324,19 +439,28 @@ class DDPG {
     const Scalar tau = static_cast<Scalar>(config_.tau);
     target_actor_.soft_update_from(actor_, tau);
     target_critic_.soft_update_from(critic_, tau);
+    if (critic2_) target_critic2_->soft_update_from(*critic2_, tau);
   }
 
   static constexpr char kTag[5] = "DDPG";
-  static constexpr std::uint32_t kVersion = 1;
+  /// 2: the TD3 options and state. load() still reads version 1 (plain DDPG) records
+  /// into an agent without the TD3 options.
+  static constexpr std::uint32_t kVersion = 2;
 
-  /// Everything that determines future behaviour: the four networks, both optimisers and
-  /// the update count. (The configuration is the caller's; load() checks the shapes.)
+  /// Everything that determines future behaviour: the networks, their optimisers, the
+  /// update count, and the TD3 options with their state (the second critic, its target
+  /// and optimiser; the smoothing generator). (The rest of the configuration is the
+  /// caller's; load() checks the shapes.)
   std::string save() const {
     io::BinaryWriter w(kTag, kVersion);
     w.matrix(action_low_);
     w.matrix(action_high_);
     w.pod(config_.gamma);
     w.pod(config_.tau);
+    w.boolean(config_.twin_critics);
+    w.pod(config_.target_policy_noise);
+    w.pod(config_.target_noise_clip);
+    w.pod(static_cast<std::int32_t>(config_.policy_delay));
     w.pod(updates_);
     w.record(actor_.save());
     w.record(critic_.save());
@@ -344,11 +468,22 @@ class DDPG {
     w.record(target_critic_.save());
     w.record(actor_optimizer_.save());
     w.record(critic_optimizer_.save());
+    if (critic2_) {
+      w.record(critic2_->save());
+      w.record(target_critic2_->save());
+      w.record(critic2_optimizer_->save());
+    }
+    if (smoothing_rng_) io::write_pcg64(w, *smoothing_rng_);
     return w.finish();
   }
 
+  /// Restores save()'s record (or a version-1 record, for an agent without the TD3
+  /// options) into an agent of the same configuration; a refused record leaves it
+  /// unchanged.
   void load(std::string_view record) {
-    io::BinaryReader r(record, kTag, kVersion, "DDPG agent");
+    io::RecordParser probe;
+    const bool version1 = probe.open(record.data(), record.size(), kTag, 1) == io::RecordStatus::kOk;
+    io::BinaryReader r(record, kTag, version1 ? 1 : kVersion, "DDPG agent");
     Eigen::VectorXd low, high;
     r.matrix(low, action_dim_, 1);
     r.matrix(high, action_dim_, 1);
@@ -358,6 +493,23 @@ class DDPG {
     PGGPM_ENSURE(gamma == config_.gamma && tau == config_.tau,
                  "DDPG agent: stored gamma/tau (%g/%g) differ from this agent's (%g/%g)", gamma, tau, config_.gamma,
                  config_.tau);
+    if (version1) {
+      PGGPM_ENSURE(!config_.td3_options(),
+                   "DDPG agent: the record is version 1 (plain DDPG, before the TD3 options); this agent has "
+                   "twin_critics %s, target_policy_noise %g, policy_delay %d",
+                   config_.twin_critics ? "on" : "off", config_.target_policy_noise, config_.policy_delay);
+    } else {
+      const bool twin = r.boolean();
+      const double noise = r.pod<double>(), clip = r.pod<double>();
+      const auto delay = r.pod<std::int32_t>();
+      PGGPM_ENSURE(twin == config_.twin_critics, "DDPG agent: stored twin_critics (%s) differs from this agent's (%s)",
+                   twin ? "on" : "off", config_.twin_critics ? "on" : "off");
+      PGGPM_ENSURE(noise == config_.target_policy_noise && clip == config_.target_noise_clip,
+                   "DDPG agent: stored target_policy_noise/target_noise_clip (%g/%g) differ from this agent's (%g/%g)",
+                   noise, clip, config_.target_policy_noise, config_.target_noise_clip);
+      PGGPM_ENSURE(delay == config_.policy_delay, "DDPG agent: stored policy_delay (%d) differs from this agent's (%d)",
+                   static_cast<int>(delay), config_.policy_delay);
+    }
     const auto updates = r.pod<std::uint64_t>();
     // Load into copies first so that a bad record leaves this agent unchanged.
     Network actor(actor_.shape(), 1), critic(critic_.shape(), 1), target_actor(actor_.shape(), 1),
@@ -369,6 +521,18 @@ class DDPG {
     target_critic.load(r.record());
     actor_opt.load(r.record());
     critic_opt.load(r.record());
+    std::optional<Network> critic2, target_critic2;
+    std::optional<nn::Adam<Scalar>> critic2_opt;
+    if (critic2_) {
+      critic2.emplace(critic_.shape(), 1);
+      target_critic2.emplace(critic_.shape(), 1);
+      critic2_opt.emplace(critic_.parameter_count());
+      critic2->load(r.record());
+      target_critic2->load(r.record());
+      critic2_opt->load(r.record());
+    }
+    std::optional<Pcg64> smoothing_rng;
+    if (smoothing_rng_) smoothing_rng = io::read_pcg64(r);
     r.expect_end();
     actor_.copy_parameters_from(actor);
     critic_.copy_parameters_from(critic);
@@ -376,6 +540,12 @@ class DDPG {
     target_critic_.copy_parameters_from(target_critic);
     actor_optimizer_ = std::move(actor_opt);
     critic_optimizer_ = std::move(critic_opt);
+    if (critic2_) {
+      critic2_->copy_parameters_from(*critic2);
+      target_critic2_->copy_parameters_from(*target_critic2);
+      critic2_optimizer_ = std::move(critic2_opt);
+    }
+    if (smoothing_rng_) smoothing_rng_ = smoothing_rng;
     updates_ = updates;
   }
 
@@ -412,6 +582,25 @@ class DDPG {
     return n;
   }
 
+  static nn::AdamConfig critic_adam_config(const DDPGConfig& c) {
+    return nn::AdamConfig{c.critic_learning_rate, 0.9, 0.999, 1e-8, c.critic_weight_decay, c.max_grad_norm};
+  }
+
+  void require_twin() const { PGGPM_ENSURE(critic2_.has_value(), "DDPG: no second critic (twin_critics is off)"); }
+
+  /// (1/n) Σ (Q(input_j) − y_j)² of `critic`, leaving its gradient (overwritten).
+  double mse_and_gradient(Network& critic, const Eigen::Ref<const Matrix>& input, const Eigen::Ref<const Row>& y) {
+    const Index n = y.size();
+    const auto q = critic.forward(input);
+    auto dloss_dq = dloss_dq_.leftCols(n);
+    dloss_dq = q.row(0) - y;
+    const double loss = static_cast<double>(dloss_dq.squaredNorm()) / static_cast<double>(n);
+    dloss_dq *= Scalar(2) / static_cast<Scalar>(n);
+    critic.zero_gradient();
+    critic.backward(dloss_dq, dq_dinput_.leftCols(0), true);  // no ∂L/∂input needed
+    return loss;
+  }
+
   /// The critic input's action rows from the actor's tanh output t: u(a) = t when the
   /// critic sees normalized actions, else a = c + h ⊙ t.
   template <class T, class Input>
@@ -426,6 +615,10 @@ class DDPG {
   Vector action_center_, action_scale_;
   Network actor_, critic_, target_actor_, target_critic_;
   nn::Adam<Scalar> actor_optimizer_, critic_optimizer_;
+  std::optional<Network> critic2_, target_critic2_;  // twin_critics only
+  std::optional<nn::Adam<Scalar>> critic2_optimizer_;
+  std::optional<Pcg64> smoothing_rng_;  // target_policy_noise > 0 only
+  Matrix smoothed_actions_;             // ã (A×batch), target_policy_noise > 0 only
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
   Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
   Vector act_gather_value_;               // and its gathered inputs
