@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The loaders' half of the bad-input regression table: every record loader (GP, replay
-// buffer, network, DDPG agent, whole training run, frozen policy) is given a damaged
+// buffer, network, DDPG agent (plain and TD3), whole training run, frozen policy) is given a damaged
 // copy of a real record — each damage a case — and must refuse it with pggpm::Error
 // naming the problem, leaving the target usable. The apps' half is bad_inputs.txt.
 
@@ -107,6 +107,17 @@ const std::vector<Source>& sources() {
                    },
                    "training run: "});
     }
+    {
+      const Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -2), high = Eigen::VectorXd::Constant(1, 2);
+      Pcg64 rng(SeedSequence(1, {}));
+      rl::DDPG<float> agent(3, low, high, rl::td3_config(small_agent()), rng);
+      s.push_back({"td3", agent.save(),
+                   [low, high](std::string_view r) {
+                     Pcg64 g(SeedSequence(2, {}));
+                     rl::DDPG<float>(3, low, high, rl::td3_config(small_agent()), g).load(r);
+                   },
+                   "DDPG agent: "});
+    }
     return s;
   }();
   return all;
@@ -170,7 +181,7 @@ TEST_P(BadRecord, IsRefusedByName) {
 
 std::vector<Case> all_cases() {
   std::vector<Case> c;
-  for (std::size_t s = 0; s < 6; ++s)
+  for (std::size_t s = 0; s < sources().size(); ++s)
     for (std::size_t d = 0; d < damages().size(); ++d) c.push_back({s, d});
   return c;
 }
@@ -181,7 +192,7 @@ INSTANTIATE_TEST_SUITE_P(Loaders, BadRecord, ::testing::ValuesIn(all_cases()),
                          });
 
 TEST(BadRecord, TheValidRecordsLoad) {  // the table's damaged records differ only by their damage
-  ASSERT_EQ(sources().size(), 6u);
+  ASSERT_EQ(sources().size(), 7u);
   for (const Source& s : sources()) EXPECT_NO_THROW(s.load(s.record)) << s.name;
 }
 

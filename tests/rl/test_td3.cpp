@@ -359,6 +359,11 @@ TEST(TD3, VersionOneRecordsLoadIntoPlainAgentsOnly) {
   const std::string before = td3.save();
   expect_error([&] { td3.load(version1); }, {"version 1", "twin_critics on"});
   EXPECT_EQ(td3.save(), before);
+  std::string corrupt = version1;
+  corrupt[corrupt.size() - 20] ^= 0x40;
+  const std::string plain_before = plain.save();
+  expect_error([&] { plain.load(corrupt); }, {"DDPG agent", "checksum"});
+  EXPECT_EQ(plain.save(), plain_before);
 }
 
 TEST(TD3, TheConfigurationNamesTheTD3PapersValues) {

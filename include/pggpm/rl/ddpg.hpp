@@ -481,8 +481,11 @@ class DDPG {
   /// options) into an agent of the same configuration; a refused record leaves it
   /// unchanged.
   void load(std::string_view record) {
+    // The header's version decides the layout (a corrupt version-1 record then gets the
+    // reader's own message, the checksum or the size, not "unsupported version").
     io::RecordParser probe;
-    const bool version1 = probe.open(record.data(), record.size(), kTag, 1) == io::RecordStatus::kOk;
+    probe.open(record.data(), record.size(), kTag, 1);
+    const bool version1 = probe.found_version() == 1;
     io::BinaryReader r(record, kTag, version1 ? 1 : kVersion, "DDPG agent");
     Eigen::VectorXd low, high;
     r.matrix(low, action_dim_, 1);
