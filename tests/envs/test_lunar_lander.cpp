@@ -389,3 +389,50 @@ TEST(LunarLander, LoadRejectsAMismatchedOrCorruptRecordAndKeepsItsState) {
 }
 
 }  // namespace
+
+namespace {
+
+// The model-rollout hooks: the projection rounds the contact flags, and every real
+// observation is a fixed point of it (including angles beyond gymnasium's ±2π box, which
+// these spinning episodes reach); a terminal observation ends the real episode.
+TEST(LunarLanderHooks, ProjectionRoundsTheContactsOnly) {
+  static_assert(!pggpm::envs::has_known_reward_v<LunarLander>);
+  Observation o;
+  o << 3.0, -2.6, 10.5, -11.0, 7.0, -0.5, 0.49, 0.51;
+  Observation expected = o;
+  expected(6) = 0.0;
+  expected(7) = 1.0;
+  LunarLander::project_observation(o);
+  EXPECT_EQ(o, expected);
+  o(0) = std::numeric_limits<double>::quiet_NaN();
+  o(6) = std::numeric_limits<double>::quiet_NaN();
+  LunarLander::project_observation(o);
+  EXPECT_TRUE(std::isnan(o(0)));
+  EXPECT_TRUE(std::isnan(o(6)));
+}
+
+TEST(LunarLanderHooks, RealObservationsAreFixedPointsAndTerminalObservationsEndEpisodes) {
+  LunarLander env;
+  pggpm::Pcg64 rng(7);
+  int terminal_seen = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    env.reset(seed);
+    for (int t = 0; t < 1000; ++t) {
+      // Strong random side thrust, so some episodes leave the screen.
+      const Action a(rng.uniform(-1.0, 1.0), seed % 2 ? 1.0 : -1.0);
+      const auto r = env.step(a);
+      Observation p = r.observation;
+      LunarLander::project_observation(p);
+      ASSERT_EQ(p, r.observation) << "seed " << seed << " step " << t;
+      if (LunarLander::terminal_observation(r.observation)) {
+        ++terminal_seen;
+        EXPECT_TRUE(r.terminated) << "seed " << seed << " step " << t;
+        EXPECT_EQ(r.reward, -100.0);
+      }
+      if (r.terminated || r.truncated) break;
+    }
+  }
+  EXPECT_GT(terminal_seen, 0) << "no episode left the screen: the test did not exercise the hook";
+}
+
+}  // namespace

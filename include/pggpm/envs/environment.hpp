@@ -40,14 +40,21 @@
 // reference's are float32: the values are then rounded to float32 first, so they are
 // exactly the reference's.
 //
-// Environments used for model-based rollouts additionally provide, as static functions
-// that need no environment object:
+// Environments used for model-based rollouts may additionally provide, as static
+// functions that need no environment object (rl/model/imaginary_rollout.hpp uses each
+// one it finds):
 //     static double reward(const Observation& obs, const Action& action);
 //         the known reward as a function of the observation before the step and the
 //         action (so imagined transitions can be scored without a learned reward model);
+//         `has_known_reward_v<E>`. Without it, imagination needs the learned reward.
 //     static void project_observation(Eigen::Ref<Observation> obs);
-//         maps an arbitrary (predicted) vector back onto the set of valid observations.
-// `is_model_rollout_environment_v<E>` checks those two.
+//         maps an arbitrary (predicted) vector back onto the set of valid observations;
+//         `has_observation_projection_v<E>`.
+//     static bool terminal_observation(const Observation& obs);
+//         true when reaching `obs` ends the episode whatever led there (the part of the
+//         termination rule the observation determines), so an imagined branch that gets
+//         there stores a terminal transition and stops; `has_terminal_observation_v<E>`.
+// `is_model_rollout_environment_v<E>` checks the first two (the paper's Pendulum setting).
 //
 // `is_environment_v<E>` checks the signatures above at compile time (C++17 detection,
 // no concepts): write `static_assert(pggpm::envs::is_environment_v<MyEnv>)` next to a new
@@ -94,16 +101,28 @@ struct has_environment_members<
 };
 
 template <class E, class = void>
-struct has_model_rollout_members : std::false_type {};
-
+struct has_known_reward : std::false_type {};
 template <class E>
-struct has_model_rollout_members<
-    E, std::void_t<decltype(E::reward(std::declval<const typename E::Observation&>(),
-                                      std::declval<const typename E::Action&>())),
-                   decltype(E::project_observation(std::declval<Eigen::Ref<typename E::Observation>>()))>>
+struct has_known_reward<E, std::void_t<decltype(E::reward(std::declval<const typename E::Observation&>(),
+                                                          std::declval<const typename E::Action&>()))>>
     : std::bool_constant<std::is_same_v<decltype(E::reward(std::declval<const typename E::Observation&>(),
                                                            std::declval<const typename E::Action&>())),
                                         double>> {};
+
+template <class E, class = void>
+struct has_observation_projection : std::false_type {};
+template <class E>
+struct has_observation_projection<
+    E, std::void_t<decltype(E::project_observation(std::declval<Eigen::Ref<typename E::Observation>>()))>>
+    : std::true_type {};
+
+template <class E, class = void>
+struct has_terminal_observation : std::false_type {};
+template <class E>
+struct has_terminal_observation<
+    E, std::void_t<decltype(E::terminal_observation(std::declval<const typename E::Observation&>()))>>
+    : std::bool_constant<std::is_same_v<
+          decltype(E::terminal_observation(std::declval<const typename E::Observation&>())), bool>> {};
 
 }  // namespace detail
 
@@ -112,10 +131,22 @@ struct has_model_rollout_members<
 template <class E>
 inline constexpr bool is_environment_v = detail::has_environment_members<E>::value;
 
+/// True when E has the static known reward E::reward(obs, action) (a double).
+template <class E>
+inline constexpr bool has_known_reward_v = detail::has_known_reward<E>::value;
+
+/// True when E has the static E::project_observation(obs).
+template <class E>
+inline constexpr bool has_observation_projection_v = detail::has_observation_projection<E>::value;
+
+/// True when E has the static E::terminal_observation(obs) (a bool).
+template <class E>
+inline constexpr bool has_terminal_observation_v = detail::has_terminal_observation<E>::value;
+
 /// True when E is an environment that also provides the static reward() and
-/// project_observation() hooks used by model-based rollouts.
+/// project_observation() hooks (the paper's model-rollout setting).
 template <class E>
 inline constexpr bool is_model_rollout_environment_v =
-    is_environment_v<E>&& detail::has_model_rollout_members<E>::value;
+    is_environment_v<E>&& has_known_reward_v<E>&& has_observation_projection_v<E>;
 
 }  // namespace pggpm::envs

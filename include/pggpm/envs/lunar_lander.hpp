@@ -53,13 +53,18 @@
 // NumPy's `integers`, which pggpm::Pcg64 does not reproduce), rendering and particles
 // (which gymnasium creates only when rendering), the discrete action space.
 //
-// Model rollouts. The lander offers neither hook of is_model_rollout_environment_v: its
-// reward is a difference of shapings, so it depends on the observation after the step
-// (and on contacts and sleep, which the observation does not determine), not on
-// (observation, action) alone; and its observations have no manifold to project onto
-// beyond the box bounds. A model-based learner must learn the reward (the learned reward
-// model). `shaping(state)` and `engine_cost(action)` are public for whoever wants to
-// compose a reward from predicted next observations.
+// Model rollouts (envs/environment.hpp's optional hooks). The lander has no known reward
+// (no static reward(obs, action)): its reward is a difference of shapings, so it depends
+// on the observation after the step (and on contacts and sleep, which the observation
+// does not determine), not on (observation, action) alone; a model-based learner must
+// learn it (the reward GP). It does offer
+//   project_observation: the two contact flags rounded to 0 or 1, the only values they
+//     take (gymnasium's observation-space box bounds nothing: real angles pass ±2π);
+//   terminal_observation: |s0| ≥ 1 (the lander has left the screen), the part of the
+//     termination rule the observation determines (a crash of the body and rest do not
+//     show in it).
+// `shaping(state)` and `engine_cost(action)` are public for whoever wants to compose a
+// reward from predicted next observations.
 //
 // Allocation. reset() builds a Box2D world and allocates (11 mallocs); step() allocates
 // nothing in pggpm's code, but Box2D's block allocator takes a chunk when the first
@@ -207,6 +212,18 @@ class LunarLander {
   /// The Box2D bodies now. Requires a reset.
   LunarLanderBodies bodies() const;
 
+  /// Maps a predicted vector onto the valid observations: the contact flags rounded to 0
+  /// or 1, the only values they take. The other entries are left alone: gymnasium's
+  /// observation-space box is not a bound of real observations (the angle passes ±2π
+  /// when the lander spins). NaN entries stay NaN.
+  static void project_observation(Eigen::Ref<Observation> obs) {
+    for (int i = 6; i < 8; ++i)
+      if (!std::isnan(obs(i))) obs(i) = obs(i) >= 0.5 ? 1.0 : 0.0;
+  }
+  /// True when the observation alone ends the episode: the lander has left the screen
+  /// (|x| ≥ 1 in observation units, gymnasium's `abs(state[0]) >= 1.0`).
+  static bool terminal_observation(const Observation& obs) { return std::abs(obs(0)) >= 1.0; }
+
   /// −100·|(s0, s1)| − 100·|(s2, s3)| − 100·|s4| + 10·s6 + 10·s7, in gymnasium's order.
   static double shaping(const Observation& state) { return detail::lunar_lander_shaping(state.data()); }
   /// The fuel cost of an action: 0.3·main power + 0.03·side power (powers as in step()).
@@ -270,7 +287,9 @@ class LunarLander {
 };
 
 static_assert(is_environment_v<LunarLander>, "LunarLander must follow the environment contract");
-static_assert(!is_model_rollout_environment_v<LunarLander>,
+static_assert(!has_known_reward_v<LunarLander>,
               "LunarLander's reward depends on the next state: it offers no static reward(obs, action)");
+static_assert(has_observation_projection_v<LunarLander> && has_terminal_observation_v<LunarLander>,
+              "LunarLander provides the projection and terminal-observation hooks");
 
 }  // namespace pggpm::envs

@@ -208,6 +208,61 @@ TEST(ImaginaryRollout, PredictionBeyondTheStoredPrecisionStopsTheBranch) {
   EXPECT_EQ(wide.run(starts, Policy{}, model, rng, out_double).transitions, 6u);
 }
 
+// An environment with only some of the model-rollout hooks (envs/environment.hpp): no
+// known reward, and an observation that ends the episode (θ̇ ≥ 2.5 here).
+struct NoRewardTerminalEnv {
+  static constexpr int kObservationDim = 3;
+  static constexpr int kActionDim = 1;
+  using Observation = Eigen::Matrix<double, 3, 1>;
+  using Action = Eigen::Matrix<double, 1, 1>;
+  static bool terminal_observation(const Observation& obs) { return obs(2) >= 2.5; }
+};
+static_assert(!envs::has_known_reward_v<NoRewardTerminalEnv>);
+static_assert(!envs::has_observation_projection_v<NoRewardTerminalEnv>);
+static_assert(envs::has_terminal_observation_v<NoRewardTerminalEnv>);
+
+TEST(ImaginaryRollout, WithoutAKnownRewardTheRewardModelScores) {
+  ImaginaryRolloutConfig config;
+  config.known_reward = true;
+  EXPECT_THROW((ImaginaryRollout<NoRewardTerminalEnv>(config, kLow, kHigh, 2)), Error);
+  config.known_reward = false;
+  config.noise_sigma = 0;
+  ImaginaryRollout<NoRewardTerminalEnv> rollout(config, kLow, kHigh, 1);
+  DriftModel model;
+  model.reward_value = -3.25;
+  Eigen::MatrixXd starts(3, 1);
+  starts << 1, 0, 0;
+  ReplayBuffer<float> out(3, 1, 10);
+  Pcg64 rng(1);
+  const RolloutStats stats = rollout.run(starts, Policy{}, model, rng, out);
+  ASSERT_EQ(stats.transitions, 1u);
+  EXPECT_EQ(out.reward(0), -3.25f);
+  EXPECT_FALSE(out.terminated(0));
+}
+
+TEST(ImaginaryRollout, TerminalObservationEndsTheBranchWithATerminalTransition) {
+  ImaginaryRolloutConfig config;
+  config.known_reward = false;
+  config.noise_sigma = 0;
+  config.horizon = 10;
+  ImaginaryRollout<NoRewardTerminalEnv> rollout(config, kLow, kHigh, 2);
+  DriftModel model;  // θ̇ += 1 per step
+  Eigen::MatrixXd starts(3, 2);
+  starts << 1, 1, 0, 0, 0, 1;  // θ̇ = 0 and 1
+  ReplayBuffer<float> out(3, 1, 100);
+  Pcg64 rng(1);
+  const RolloutStats stats = rollout.run(starts, Policy{}, model, rng, out);
+  // θ̇0 = 0: 0→1, 1→2, 2→3 (terminal); θ̇0 = 1: 1→2, 2→3 (terminal). Step-major order.
+  ASSERT_EQ(stats.transitions, 5u);
+  EXPECT_EQ(stats.terminated, 2u);
+  const bool expected_terminal[5] = {false, false, false, true, true};
+  const double expected_next[5] = {1, 2, 2, 3, 3};
+  for (Eigen::Index i = 0; i < 5; ++i) {
+    EXPECT_EQ(out.terminated(i), expected_terminal[i]) << i;
+    EXPECT_EQ(out.next_observation(i)(2), expected_next[i]) << i;
+  }
+}
+
 TEST(ImaginaryRollout, SampledPredictionsHaveThePredictedSpread) {
   TruePendulumModel model;
   model.variance = 0.04;  // σ = 0.2

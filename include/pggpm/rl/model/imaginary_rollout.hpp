@@ -14,10 +14,16 @@
 //       max_variance, or the prediction is not finite (in Scalar)
 //     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
 //     r_t ← Env::reward(x_t, a_t) (known reward)  or r̂ (+ √w ε'' when sampling)
-//     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = false)}
+//     d_t ← Env::terminal_observation(x_{t+1})     (false without that hook)
+//     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = d_t)}; a terminal branch stops
 //
-// Imagined transitions are never terminal (Pendulum never terminates; an environment that
-// can terminate would need a termination model, which the paper does not have).
+// The environment's hooks (envs/environment.hpp) are each optional: without
+// Env::reward the known reward cannot be used (the constructor rejects known_reward =
+// true) and the reward model scores every transition; without Env::project_observation
+// predictions are stored as predicted; without Env::terminal_observation imagined
+// transitions are never terminal (Pendulum never terminates). A termination the
+// observation does not show (the lander's crash) is not imagined: that would need a
+// termination model, which the paper does not have.
 //
 // Precision. The replay buffer stores `Scalar` (float by default). Actions and predicted
 // observations are rounded to Scalar before they are used, so the stored transition is
@@ -39,6 +45,7 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
+#include "pggpm/envs/environment.hpp"
 #include "pggpm/rl/model/concepts.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
@@ -88,10 +95,12 @@ struct RolloutStats {
   std::uint64_t transitions = 0;       ///< imagined transitions stored
   std::uint64_t stopped_variance = 0;  ///< branches stopped by the variance bound
   std::uint64_t stopped_invalid = 0;   ///< branches stopped by a non-finite prediction
+  std::uint64_t terminated = 0;        ///< branches ended by a terminal observation
 };
 
-/// k-step model rollouts for environment Env (needs Env::reward and
-/// Env::project_observation), storing into a ReplayBuffer<Scalar>.
+/// k-step model rollouts for environment Env (using whichever of Env::reward,
+/// Env::project_observation and Env::terminal_observation it has), storing into a
+/// ReplayBuffer<Scalar>.
 template <class Env, class Scalar = float>
 class ImaginaryRollout {
  public:
@@ -101,10 +110,19 @@ class ImaginaryRollout {
   using Action = typename Env::Action;
   using Index = Eigen::Index;
 
+  /// config.validate() and what this environment allows: the known reward needs
+  /// Env::reward.
+  static void check_config(const ImaginaryRolloutConfig& config) {
+    config.validate();
+    PGGPM_ENSURE(envs::has_known_reward_v<Env> || !config.known_reward,
+                 "ImaginaryRolloutConfig.known_reward is true, but this environment has no known reward "
+                 "(Env::reward(obs, action)): set known_reward false to use the learned reward model");
+  }
+
   /// Buffers for up to `max_branches` start states per run().
   ImaginaryRollout(const ImaginaryRolloutConfig& config, const Eigen::VectorXd& action_low,
                    const Eigen::VectorXd& action_high, Index max_branches)
-      : config_((config.validate(), config)), max_branches_(max_branches) {
+      : config_((check_config(config), config)), max_branches_(max_branches) {
     PGGPM_ENSURE(action_low.size() == A && action_high.size() == A,
                  "ImaginaryRollout: action bounds have %lld/%lld entries, the environment has %d",
                  static_cast<long long>(action_low.size()), static_cast<long long>(action_high.size()), A);
@@ -191,26 +209,33 @@ class ImaginaryRollout {
           s_next[i] = m;
         }
         for (Index i = 0; i < A; ++i) a[i] = a_(i, j);
-        double r;
+        double r = 0;
         if (want_reward) {
           r = reward_[j];
           if (config_.sample_predictions) r += std::sqrt(std::max(reward_var_[j], 0.0)) * rng.normal();
         } else {
-          r = Env::reward(s, a);
+          if constexpr (envs::has_known_reward_v<Env>) r = Env::reward(s, a);
         }
         if (!s_next.allFinite() || !std::isfinite(r)) {
           ++stats.stopped_invalid;
           continue;
         }
-        if (config_.project) Env::project_observation(s_next);
+        if constexpr (envs::has_observation_projection_v<Env>)
+          if (config_.project) Env::project_observation(s_next);
         for (Index i = 0; i < S; ++i) s_next[i] = to_scalar(s_next[i]);
         // A prediction beyond Scalar's range (finite in double) is as unusable as NaN.
         if (!s_next.allFinite() || !std::isfinite(to_scalar(r))) {
           ++stats.stopped_invalid;
           continue;
         }
-        out.add(s, a, r, s_next, false);
+        bool terminal = false;
+        if constexpr (envs::has_terminal_observation_v<Env>) terminal = Env::terminal_observation(s_next);
+        out.add(s, a, r, s_next, terminal);
         ++stats.transitions;
+        if (terminal) {
+          ++stats.terminated;
+          continue;
+        }
         for (Index i = 0; i < S; ++i) x_(i, kept) = s_next[i];
         ++kept;
       }
