@@ -72,6 +72,22 @@ TEST(TrainingLoop, EvaluationIsDeterministicAndUsesFixedStarts) {
   EXPECT_NEAR(a.stddev, std::abs(a.returns[0] - a.returns[1]) / 2, 1e-9);
 }
 
+TEST(TrainingLoop, EvaluatesWhenTheStepsPassAMultipleOfTheInterval) {
+  TrainingConfig t = quick(250);
+  t.eval_interval_steps = 500;
+  Loop loop(envs::Pendulum(), envs::Pendulum(), tiny_agent(), t, 3);
+  // 200-step episodes: steps 200, 400, 600, 800, 1000 after episodes 1-5; multiples of
+  // 500 are passed during episodes 3 (500) and 5 (1000).
+  const bool expected[5] = {false, false, true, false, true};
+  for (int e = 0; e < 5; ++e) {
+    const EpisodeRecord r = loop.run_episode();
+    EXPECT_EQ(!std::isnan(r.evaluation.mean), expected[e]) << "episode " << r.episode;
+    EXPECT_EQ(r.evaluation.returns.size(), expected[e] ? 2u : 0u);
+  }
+  t.eval_interval_steps = -1;
+  EXPECT_THROW(t.validate(), Error);
+}
+
 TEST(TrainingLoop, SameSeedSameRun) {
   Loop a(envs::Pendulum(), envs::Pendulum(), tiny_agent(), quick(), 3);
   Loop b(envs::Pendulum(), envs::Pendulum(), tiny_agent(), quick(), 3);

@@ -56,4 +56,39 @@ inline LoopConfig pendulum_comparison_config() {
   return c;
 }
 
+/// LunarLanderContinuous (envs/lunar_lander.hpp): the starting point for an 8-dimensional,
+/// contact-rich task, and `train_pendulum --env lunar_lander`'s defaults. Unlike the
+/// pendulum's, these are not tuned here: each departure from the struct defaults follows
+/// a named source, and docs/measurements.md §6 has what they gave.
+///   * 256-256 networks, batch 100, γ = 0.99, both learning rates 1e-3 (the TD3 paper's
+///     MuJoCo settings; rl-zoo uses 400-300 here, about 2× the cost per update);
+///   * 10 000 uniform-random warm-up steps (rl-zoo's learning_starts for this task) and a
+///     replay that keeps every transition (10⁶);
+///   * evaluation every 10 000 real steps (eval_interval_steps; rl-zoo's eval_freq);
+///   * the model: the learned reward (the lander has no known reward(obs, action)),
+///     kernels learned by marginal likelihood (nobody hand-tunes ten length-scales:
+///     gp/hyperparameter_fit.hpp), Δs targets, one-step branches from s' (contacts make
+///     the dynamics discontinuous, so long branches compound the error), half of every
+///     minibatch imagined, and the same one update per real step as without the model, so
+///     "DDPG at PGGPM's update ratio" is plain DDPG and the comparison isolates the model.
+inline LoopConfig lunar_lander_config() {
+  LoopConfig c;
+  c.model = default_model_config();
+  c.model.learn_hyperparameters = true;
+  c.agent.actor_hidden = {256, 256};
+  c.agent.critic_hidden = {256, 256};
+  c.agent.batch_size = 100;
+  c.agent.gamma = 0.99;
+  c.training.warmup_steps = 10000;
+  c.training.replay_capacity = 1000000;  // every transition of a 3·10⁵-step run (TD3 paper)
+  c.training.updates_per_step = 1;
+  c.training.model_updates_per_step = 1;
+  c.training.eval_interval_steps = 10000;
+  c.augmentation.rollout.horizon = 1;
+  c.augmentation.rollout.known_reward = false;
+  c.augmentation.start_from_next = true;
+  c.augmentation.imaginary_fraction = 0.5;
+  return c;
+}
+
 }  // namespace pggpm::rl

@@ -17,7 +17,8 @@
 //   10        (s', r, terminated, truncated) ← env.step(a)
 //   11        R ← R ∪ {(s, a, r, s', terminated)}          truncation is not stored: it does
 //             B ← B ∪ {(s, a, r, s')}                      not gate the bootstrap
-//   12–16     every rollout_interval steps, once M ≠ ∅: k-step rollouts of M from
+//   12–16     every rollout_interval steps, once M ≠ ∅ and learning has started (no
+//             agent update would read them before): k-step rollouts of M from
 //             rollout_batch states of R, acting with π + noise, into R_gp
 //   17–22     if steps ≥ warmup_steps: U times             U = model_updates_per_step
 //               minibatch ← R and R_gp (fraction f)          once M ≠ ∅, else
@@ -104,6 +105,11 @@ struct TrainingConfig {
   double ou_dt = 1e-2;                                    ///< OpenAI baselines / SB3.
   std::int64_t replay_capacity = 200000;                  ///< rl-zoo Pendulum.
   int eval_episodes = 20;                                 ///< fixed evaluation starts per evaluation.
+  /// 0: evaluate after every episode. N > 0: after an episode only when the real steps
+  /// passed a multiple of N during it (rl-zoo evaluates every N steps; a 1000-step
+  /// environment trained for 3·10⁵ steps has hundreds of episodes). The other episodes'
+  /// records have no evaluation (NaN).
+  std::int64_t eval_interval_steps = 0;
   std::uint64_t eval_seed_base = std::uint64_t{1} << 31;  ///< first evaluation seed.
 
   void validate() const {
@@ -122,6 +128,9 @@ struct TrainingConfig {
     PGGPM_ENSURE(ou_dt > 0 && std::isfinite(ou_dt), "TrainingConfig.ou_dt must be positive (got %g)", ou_dt);
     PGGPM_ENSURE(replay_capacity >= 1, "TrainingConfig.replay_capacity must be at least 1");
     PGGPM_ENSURE(eval_episodes >= 0, "TrainingConfig.eval_episodes must be >= 0 (got %d)", eval_episodes);
+    PGGPM_ENSURE(eval_interval_steps >= 0 && eval_interval_steps <= (std::int64_t{1} << 40),
+                 "TrainingConfig.eval_interval_steps must be in [0, 2^40] (got %lld)",
+                 static_cast<long long>(eval_interval_steps));
     PGGPM_ENSURE(eval_seed_base >= (std::uint64_t{1} << 31),
                  "TrainingConfig.eval_seed_base must be >= 2^31 so evaluation starts differ from training starts");
     PGGPM_ENSURE(eval_seed_base <=
@@ -233,10 +242,11 @@ class TrainingLoop {
   std::uint64_t episodes() const { return episodes_; }
   std::uint64_t env_steps() const { return env_steps_; }
 
-  /// One training episode (Algorithm 2, lines 6–26), then (if eval_episodes > 0) an
-  /// evaluation.
+  /// One training episode (Algorithm 2, lines 6–26), then (if eval_episodes > 0 and one
+  /// is due: evaluation_due) an evaluation.
   EpisodeRecord run_episode() {
     EpisodeRecord record;
+    const std::uint64_t steps_before = env_steps_;
     gaussian_.reset();  // line 6
     ou_.reset();
     const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
@@ -250,7 +260,7 @@ class TrainingLoop {
       replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
       if (augmentation_) {
         augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
-        augmentation_->maybe_rollout(actor_, replay_);                                 // lines 12–16
+        if (learning()) augmentation_->maybe_rollout(actor_, replay_);                 // lines 12–16
       }
       if (learning()) {
         const int updates = has_model() ? config_.model_updates_per_step : config_.updates_per_step;
@@ -278,8 +288,16 @@ class TrainingLoop {
       record.model_observation_mse = st.holdout_observation_mse;
       record.model_reward_mse = st.holdout_reward_mse;
     }
-    if (config_.eval_episodes > 0) record.evaluation = evaluate();
+    if (config_.eval_episodes > 0 && evaluation_due(steps_before)) record.evaluation = evaluate();
     return record;
+  }
+
+  /// Whether the episode that began after `steps_before` real steps ends with an
+  /// evaluation (TrainingConfig::eval_interval_steps).
+  bool evaluation_due(std::uint64_t steps_before) const {
+    if (config_.eval_interval_steps <= 0) return true;
+    const auto n = static_cast<std::uint64_t>(config_.eval_interval_steps);
+    return steps_before / n != env_steps_ / n;
   }
 
   /// Returns of the deterministic policy from the fixed evaluation starts.
