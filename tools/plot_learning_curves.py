@@ -9,9 +9,12 @@ a dashed line. Writes PNG and SVG. Several CSVs (e.g. the per-run files of a swe
 concatenated first; a repeated (algorithm, seed, episode) row is an error. With
 --summary, also prints (and with --summary-json writes) the per-algorithm summary of
 episodes to the threshold, as train_pendulum computes it (a seed that never reaches the
-threshold counts as infinity).
+threshold counts as infinity). With --x steps the x axis is real steps instead: each
+evaluated row at floor(env_steps / BIN)·BIN (train_pendulum --eval_interval_steps BIN
+evaluates once per BIN steps), for runs whose episodes have different lengths.
 
     tools/plot_learning_curves.py out/episodes.csv --out out/learning_curves
+    tools/plot_learning_curves.py out/lunar_lander/episodes.csv --x steps --bin 10000 --threshold 200
     tools/plot_learning_curves.py sweep/*/episodes.csv --out sweep/curves --summary
 """
 import argparse
@@ -63,7 +66,8 @@ def summary(rows, threshold):
             hit = next((r for r in curve if not math.isnan(r["eval_mean"]) and r["eval_mean"] >= threshold), None)
             eps.append(hit["episode"] if hit else math.inf)
             secs.append(hit["wall_seconds"] if hit else math.inf)
-            finals.append(curve[-1]["eval_mean"])
+            evaluated = [r for r in curve if not math.isnan(r["eval_mean"])]
+            finals.append(evaluated[-1]["eval_mean"] if evaluated else math.nan)
             per.append({"seed": seed, "episodes_to_threshold": hit["episode"] if hit else None})
         with np.errstate(invalid="ignore"):
             q = lambda v: [float(np.percentile(v, p)) for p in (25, 50, 75)]
@@ -85,7 +89,7 @@ def label(algo):
     return {"pggpm": "PGGPM", "ddpg": "DDPG, 1 update per real step (ddpg)"}.get(algo, algo)
 
 
-def plot(rows, threshold, out, title):
+def plot(rows, threshold, out, title, x_axis="episode", bin_steps=10000):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -93,7 +97,12 @@ def plot(rows, threshold, out, title):
 
     by = defaultdict(lambda: defaultdict(dict))
     for r in rows:
-        by[r["algorithm"]][r["episode"]][r["seed"]] = r["eval_mean"]
+        if x_axis == "steps":
+            if math.isnan(r["eval_mean"]):
+                continue
+            by[r["algorithm"]][r["env_steps"] // bin_steps * bin_steps][r["seed"]] = r["eval_mean"]
+        else:
+            by[r["algorithm"]][r["episode"]][r["seed"]] = r["eval_mean"]
     fig, ax = plt.subplots(figsize=(7, 4.2))
     for algo in sorted(by):
         episodes = sorted(by[algo])
@@ -107,7 +116,7 @@ def plot(rows, threshold, out, title):
         (line,) = ax.plot(x, med, label=f"{label(algo)}, median of {seeds} seeds")
         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.25, linewidth=0)
     ax.axhline(threshold, color="k", linestyle="--", linewidth=1, label=f"threshold {threshold:g}")
-    ax.set_xlabel("episode (200 real steps each)")
+    ax.set_xlabel("real steps" if x_axis == "steps" else "episode (200 real steps each)")
     ax.set_ylabel("evaluation return (mean over fixed starts)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
@@ -128,10 +137,14 @@ def main(argv=None):
     p.add_argument("--summary", action="store_true", help="print the per-algorithm summary as JSON")
     p.add_argument("--summary-json", help="also write the summary to this file")
     p.add_argument("--no-plot", action="store_true", help="only the summary")
+    p.add_argument("--x", choices=("episode", "steps"), default="episode", help="x axis (default: %(default)s)")
+    p.add_argument("--bin", type=int, default=10000, help="with --x steps: real steps per point (default: %(default)s)")
     a = p.parse_args(argv)
     rows = read_rows(a.csv)
     if not a.no_plot:
-        for f in plot(rows, a.threshold, a.out, a.title):
+        if a.bin < 1:
+            sys.exit("--bin must be at least 1")
+        for f in plot(rows, a.threshold, a.out, a.title, a.x, a.bin):
             print(f"wrote {f}", file=sys.stderr)
     if a.summary or a.summary_json:
         s = summary(rows, a.threshold)

@@ -283,12 +283,13 @@ class ConfigBinder {
 
 /// "--config FILE" or "--config=FILE" in argv (the last one wins), if present.
 inline std::optional<std::string> find_config_path(int argc, const char* const* argv,
-                                                   const std::string& flag = "--config") {
+                                                   const std::string& flag = "--config",
+                                                   const std::string& what = "a file name") {
   std::optional<std::string> path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == flag) {
-      if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a file name");
+      if (i + 1 >= argc) throw std::invalid_argument(flag + " needs " + what);
       path = argv[++i];
     } else if (a.rfind(flag + "=", 0) == 0) {
       path = a.substr(flag.size() + 1);

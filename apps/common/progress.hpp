@@ -23,6 +23,8 @@ struct ProgressState {
   std::string run;             ///< e.g. "pggpm/seed 3"
   std::uint64_t episode = 0;   ///< episodes done
   std::uint64_t episodes = 0;  ///< episodes planned
+  std::uint64_t env_steps = 0;  ///< real steps done
+  std::uint64_t max_steps = 0;  ///< real steps planned (0: the run is bounded by episodes)
   double train_return = NAN;
   double eval_mean = NAN;
   long long basis = -1;  ///< transition GP basis size; < 0: no model
@@ -41,16 +43,25 @@ inline std::string seconds_text(double s) {
 }
 }  // namespace detail
 
-/// "pggpm/seed 3  ep 4/30  return -812.3  eval -401.2  basis 57  2m05s  ~13m left"
+/// "pggpm/seed 3  ep 4/30  return -812.3  eval -401.2  basis 57  2m05s  ~13m left", or
+/// with a step budget "pggpm/seed 0  ep 41 step 20000/300000  return ...".
 inline std::string format_progress(const ProgressState& p) {
-  char b[256];
-  const double left = p.episode > 0 && p.episodes >= p.episode ? p.elapsed_seconds / static_cast<double>(p.episode) *
-                                                                     static_cast<double>(p.episodes - p.episode)
-                                                               : NAN;
+  char b[320];
+  double left = NAN;
+  std::string where;
+  if (p.max_steps > 0) {
+    if (p.env_steps > 0 && p.max_steps >= p.env_steps)
+      left = p.elapsed_seconds / static_cast<double>(p.env_steps) * static_cast<double>(p.max_steps - p.env_steps);
+    where = "ep " + std::to_string(p.episode) + " step " + std::to_string(p.env_steps) + "/" +
+            std::to_string(p.max_steps);
+  } else {
+    if (p.episode > 0 && p.episodes >= p.episode)
+      left = p.elapsed_seconds / static_cast<double>(p.episode) * static_cast<double>(p.episodes - p.episode);
+    where = "ep " + std::to_string(p.episode) + "/" + std::to_string(p.episodes);
+  }
   std::string basis = p.basis >= 0 ? "  basis " + std::to_string(p.basis) : "";
-  std::snprintf(b, sizeof(b), "%s  ep %llu/%llu  return %.1f  eval %.1f%s  %s  ~%s left", p.run.c_str(),
-                static_cast<unsigned long long>(p.episode), static_cast<unsigned long long>(p.episodes), p.train_return,
-                p.eval_mean, basis.c_str(), detail::seconds_text(p.elapsed_seconds).c_str(),
+  std::snprintf(b, sizeof(b), "%s  %s  return %.1f  eval %.1f%s  %s  ~%s left", p.run.c_str(), where.c_str(),
+                p.train_return, p.eval_mean, basis.c_str(), detail::seconds_text(p.elapsed_seconds).c_str(),
                 detail::seconds_text(left).c_str());
   return b;
 }
@@ -68,6 +79,8 @@ class ProgressPrinter {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string text = format_progress(p);
     if (!live_) {
+      // A step-budgeted run has hundreds of episodes: a plain log gets the evaluated ones.
+      if (p.max_steps > 0 && std::isnan(p.eval_mean)) return;
       std::fprintf(out_, "%s\n", text.c_str());
       std::fflush(out_);
       return;

@@ -4,9 +4,11 @@
 //   - per seed: the first episode whose evaluation mean reaches the threshold (≥), the
 //     real steps and wall seconds at that episode, and the final evaluation mean;
 //   - over seeds: median and interquartile range (25th/75th percentiles, numpy's default
-//     linear interpolation) of episodes and wall seconds to the threshold, where a seed that
+//     linear interpolation) of episodes, real steps and wall seconds to the threshold, where
+//     a seed that
 //     never reached it counts as +∞ (so the median is ∞ when fewer than half reached it);
-//     mean, median and population std of the final evaluation mean;
+//     mean, median and population std of the final evaluation mean (the last evaluated
+//     episode's: with TrainingConfig::eval_interval_steps not every row is evaluated);
 //   - the same for the return from the hanging start (EpisodeRow::eval_hanging): episodes
 //     until it reaches the threshold, and its final value;
 //   - agent updates per real step over the whole run (the update ratio), mean over seeds.
@@ -71,6 +73,7 @@ struct AlgorithmSummary {
   std::size_t reached = 0;
   double median_episodes = NAN, q25_episodes = NAN, q75_episodes = NAN;
   double median_wall_seconds = NAN, q25_wall_seconds = NAN, q75_wall_seconds = NAN;
+  double median_steps = NAN, q25_steps = NAN, q75_steps = NAN;
   double final_eval_mean = NAN, final_eval_median = NAN, final_eval_std = NAN;
   std::size_t hanging_reached = 0;
   double median_hanging_episodes = NAN;
@@ -98,9 +101,9 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
     }
     if (!s.hanging_episodes_to_threshold && !std::isnan(r.eval_hanging) && r.eval_hanging >= threshold)
       s.hanging_episodes_to_threshold = r.episode;
-    // Rows are sorted by episode: the last one is final.
-    s.final_eval_mean = r.eval_mean;
-    s.final_hanging = r.eval_hanging;
+    // Rows are sorted by episode: the last evaluated one is final.
+    if (!std::isnan(r.eval_mean)) s.final_eval_mean = r.eval_mean;
+    if (!std::isnan(r.eval_hanging)) s.final_hanging = r.eval_hanging;
     s.updates_per_step = r.env_steps > 0 ? static_cast<double>(r.updates) / static_cast<double>(r.env_steps) : NAN;
     s.episodes = r.episode;
     s.wall_seconds = r.wall_seconds;
@@ -109,12 +112,13 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
   for (auto& [name, seeds] : by) {
     AlgorithmSummary a;
     a.algorithm = name;
-    std::vector<double> eps, secs, finals, hanging_eps, hanging_finals, ratios;
+    std::vector<double> eps, steps, secs, finals, hanging_eps, hanging_finals, ratios;
     for (auto& [seed, s] : seeds) {
       a.seeds.push_back(s);
       if (s.episodes_to_threshold) ++a.reached;
       if (s.hanging_episodes_to_threshold) ++a.hanging_reached;
       eps.push_back(s.episodes_to_threshold ? static_cast<double>(*s.episodes_to_threshold) : inf);
+      steps.push_back(s.steps_to_threshold ? static_cast<double>(*s.steps_to_threshold) : inf);
       secs.push_back(s.wall_seconds_to_threshold ? *s.wall_seconds_to_threshold : inf);
       hanging_eps.push_back(s.hanging_episodes_to_threshold ? static_cast<double>(*s.hanging_episodes_to_threshold)
                                                             : inf);
@@ -131,6 +135,9 @@ inline Summary summarize(const std::vector<EpisodeRow>& unsorted, double thresho
     a.median_episodes = percentile(eps, 50);
     a.q25_episodes = percentile(eps, 25);
     a.q75_episodes = percentile(eps, 75);
+    a.median_steps = percentile(steps, 50);
+    a.q25_steps = percentile(steps, 25);
+    a.q75_steps = percentile(steps, 75);
     a.median_wall_seconds = percentile(secs, 50);
     a.q25_wall_seconds = percentile(secs, 25);
     a.q75_wall_seconds = percentile(secs, 75);
@@ -171,6 +178,9 @@ inline nlohmann::json summary_json(const Summary& s) {
     ja["episodes_to_threshold"] = {{"median", json_number(a.median_episodes)},
                                    {"q25", json_number(a.q25_episodes)},
                                    {"q75", json_number(a.q75_episodes)}};
+    ja["steps_to_threshold"] = {{"median", json_number(a.median_steps)},
+                                {"q25", json_number(a.q25_steps)},
+                                {"q75", json_number(a.q75_steps)}};
     ja["wall_seconds_to_threshold"] = {{"median", json_number(a.median_wall_seconds)},
                                        {"q25", json_number(a.q25_wall_seconds)},
                                        {"q75", json_number(a.q75_wall_seconds)}};
@@ -218,20 +228,22 @@ inline std::string fmt(double v, const char* f = "%.1f") {
 inline std::string summary_table(const Summary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-10s %8s %6s %8s  %-22s %-24s %-22s %s\n", "algorithm", "upd/step", "seeds",
-                "reached", ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(),
-                "wall s to threshold [IQR]", "final eval mean ± std", "hanging start: final ± std");
+  std::snprintf(line, sizeof(line), "%-10s %8s %6s %8s  %-22s %-26s %-24s %-22s %s\n", "algorithm", "upd/step",
+                "seeds", "reached", ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(),
+                "real steps to it [IQR]", "wall s to it [IQR]", "final eval mean ± std", "hanging start: final ± std");
   out += line;
   for (const AlgorithmSummary& a : s.algorithms) {
     const std::string eps =
         detail::fmt(a.median_episodes) + " [" + detail::fmt(a.q25_episodes) + ", " + detail::fmt(a.q75_episodes) + "]";
+    const std::string steps = detail::fmt(a.median_steps, "%.0f") + " [" + detail::fmt(a.q25_steps, "%.0f") + ", " +
+                              detail::fmt(a.q75_steps, "%.0f") + "]";
     const std::string secs = detail::fmt(a.median_wall_seconds) + " [" + detail::fmt(a.q25_wall_seconds) + ", " +
                              detail::fmt(a.q75_wall_seconds) + "]";
     const std::string fin = detail::fmt(a.final_eval_mean) + " ± " + detail::fmt(a.final_eval_std);
     const std::string hanging = detail::fmt(a.final_hanging_mean) + " ± " + detail::fmt(a.final_hanging_std);
-    std::snprintf(line, sizeof(line), "%-10s %8s %6zu %8zu  %-22s %-24s %-22s %s\n", a.algorithm.c_str(),
-                  detail::fmt(a.updates_per_step, "%.2f").c_str(), a.seeds.size(), a.reached, eps.c_str(), secs.c_str(),
-                  fin.c_str(), hanging.c_str());
+    std::snprintf(line, sizeof(line), "%-10s %8s %6zu %8zu  %-22s %-26s %-24s %-22s %s\n", a.algorithm.c_str(),
+                  detail::fmt(a.updates_per_step, "%.2f").c_str(), a.seeds.size(), a.reached, eps.c_str(),
+                  steps.c_str(), secs.c_str(), fin.c_str(), hanging.c_str());
     out += line;
   }
   return out;

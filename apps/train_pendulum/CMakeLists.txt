@@ -9,3 +9,8 @@ target_compile_definitions(train_pendulum PRIVATE PGGPM_SOURCE_DIR="${PROJECT_SO
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(train_pendulum PRIVATE -Wno-free-nonheap-object)
 endif()
+# --env lunar_lander: the Box2D environments, when this build has them.
+if(TARGET pggpm::box2d_envs)
+  target_link_libraries(train_pendulum PRIVATE pggpm::box2d_envs)
+  target_compile_definitions(train_pendulum PRIVATE PGGPM_HAVE_BOX2D=1)
+endif()

@@ -42,6 +42,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -71,6 +72,9 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
+#ifdef PGGPM_HAVE_BOX2D
+#include "pggpm/envs/lunar_lander.hpp"
+#endif
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/file.hpp"
 #include "pggpm/nn/freeze.hpp"
@@ -153,8 +157,8 @@ constexpr char kCheckpointTag[5] = "TPCK";
 constexpr std::uint32_t kCheckpointVersion = 1;
 
 /// A checkpoint: the episodes done, the run's wall seconds so far and the loop's state.
-void write_checkpoint(const RunContext& c, const RunSpec& spec, const rl::TrainingLoop<Pendulum>& loop,
-                      double elapsed) {
+template <class Loop>
+void write_checkpoint(const RunContext& c, const RunSpec& spec, const Loop& loop, double elapsed) {
   pggpm::io::BinaryWriter w(kCheckpointTag, kCheckpointVersion);
   w.pod(loop.episodes());
   w.pod(elapsed);
@@ -164,8 +168,11 @@ void write_checkpoint(const RunContext& c, const RunSpec& spec, const rl::Traini
   if (n == env_count("PGGPM_TEST_KILL_AFTER_CHECKPOINT")) ::raise(SIGKILL);
 }
 
-/// The first `episodes` rows of runs/<stem>.csv (written by an earlier process).
-std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, std::uint64_t episodes) {
+/// The first `episodes` rows of runs/<stem>.csv (written by an earlier process); with
+/// `up_to`, every complete row, at most `episodes` (a finished run that a step budget
+/// ended early).
+std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, std::uint64_t episodes,
+                                  bool up_to = false) {
   const std::string text = pggpm::io::read_file(path, std::size_t{1} << 30);
   const std::string header = pggpm::apps::tidy_csv_header();
   if (text.compare(0, header.size(), header) != 0)
@@ -174,6 +181,7 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
   std::size_t at = header.size();
   while (rows.size() < episodes) {
     const std::size_t end = text.find('\n', at);
+    if (end == std::string::npos && up_to && !rows.empty()) break;
     if (end == std::string::npos)
       throw std::runtime_error("'" + path + "' has " + std::to_string(rows.size()) + " complete rows, the checkpoint " +
                                std::to_string(episodes));
@@ -188,11 +196,18 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
 }
 
 /// Return of the deterministic policy from the hanging start θ = π, θ̇ = 0 (PILCO's and
-/// Black-DROPS's protocol), one 200-step episode.
+/// Black-DROPS's protocol), one 200-step episode. NaN for the other environments, which
+/// have no such fixed start.
+template <class Env>
 double hanging_return(rl::DDPG<float>& agent) {
-  Pendulum env;
-  env.set_state(Pendulum::kDefaultThetaBound, 0.0);
-  return rl::policy_return(env, agent, env.observation());
+  if constexpr (std::is_same_v<Env, Pendulum>) {
+    Pendulum env;
+    env.set_state(Pendulum::kDefaultThetaBound, 0.0);
+    return rl::policy_return(env, agent, env.observation());
+  } else {
+    (void)agent;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double eval_hanging, double wall_seconds) {
@@ -226,7 +241,9 @@ void remove_checkpoint(const std::string& ckpt) {
 /// One (algorithm, seed) run: streams its rows to runs/<stem>.csv as each episode ends,
 /// checkpoints every checkpoint_every episodes (and on SIGINT), writes
 /// policies/<stem>.pggpm when it ends. With resume, continues from its checkpoint (or
-/// is already done).
+/// is already done). A run ends after `episodes` episodes or after the episode in which
+/// its real steps reach `steps` (when > 0).
+template <class Env>
 RunResult run_one(const RunContext& c, const RunSpec& spec) {
   const Settings& s = c.settings;
   const std::string stem = run_stem(spec);
@@ -237,7 +254,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   if (c.resume && pggpm::apps::path_exists(policy_path)) {  // finished before
     // A kill between writing the policy and removing the checkpoint leaves the latter.
     remove_checkpoint(ckpt);
-    result.rows = read_rows(csv, spec, episodes);
+    result.rows = read_rows(csv, spec, episodes, /*up_to=*/true);
     result.status = RunStatus::kDone;
     c.progress.message(run_name(spec) + "  already done");
     return result;
@@ -248,7 +265,11 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     config.training.updates_per_step = spec.matched_updates;
     config.training.planning_updates = config.training.model_planning_updates;
   }
-  rl::TrainingLoop<Pendulum> loop(Pendulum(), Pendulum(), config, spec.seed);
+  rl::TrainingLoop<Env> loop(Env(), Env(), config, spec.seed);
+  const auto max_steps = static_cast<std::uint64_t>(s.steps);
+  const auto budget_left = [&] {
+    return loop.episodes() < episodes && (max_steps == 0 || loop.env_steps() < max_steps);
+  };
   double elapsed_before = 0;
   if (c.resume && pggpm::apps::path_exists(ckpt)) {
     const std::string record = pggpm::io::read_file(ckpt);
@@ -277,7 +298,8 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   pggpm::apps::ProgressState p;
   p.run = run_name(spec);
   p.episodes = episodes;
-  while (loop.episodes() < episodes) {
+  p.max_steps = max_steps;
+  while (budget_left()) {
     if (g_interrupted.load()) {
       write_checkpoint(c, spec, loop, elapsed());
       c.progress.finish(p.run,
@@ -286,12 +308,13 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
       return result;
     }
     const rl::EpisodeRecord r = loop.run_episode();
-    const double hanging =
-        s.loop.training.eval_episodes > 0 ? hanging_return(loop.agent()) : std::numeric_limits<double>::quiet_NaN();
+    const double hanging = !std::isnan(r.evaluation.mean) ? hanging_return<Env>(loop.agent())
+                                                          : std::numeric_limits<double>::quiet_NaN();
     const EpisodeRow row = make_row(spec, r, hanging, elapsed());
     out.append(pggpm::apps::format_row(row));
     result.rows.push_back(row);
     p.episode = r.episode;
+    p.env_steps = r.env_steps;
     p.train_return = r.train_return;
     p.eval_mean = r.evaluation.mean;
     p.basis = loop.augmentation() ? static_cast<long long>(r.transition_basis) : -1;
@@ -301,7 +324,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     if (const char* fail = std::getenv("PGGPM_TEST_FAIL_RUN"); fail && stem == fail)
       throw std::runtime_error("failure injected by PGGPM_TEST_FAIL_RUN after episode " + std::to_string(r.episode));
     if (c.checkpoint_every > 0 && loop.episodes() % static_cast<std::uint64_t>(c.checkpoint_every) == 0 &&
-        loop.episodes() < episodes && !g_interrupted.load())
+        budget_left() && !g_interrupted.load())
       write_checkpoint(c, spec, loop, row.wall_seconds);
   }
   const auto policy = pggpm::nn::freeze(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
@@ -358,8 +381,9 @@ std::string shell_quote(const std::string& s) {
 
 /// Bounds on every configured size and the memory they make the runs allocate, checked
 /// before anything is allocated (apps/common/size_limits.hpp).
+template <class Env>
 void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
-  constexpr double S = Pendulum::kObservationDim, A = Pendulum::kActionDim;
+  constexpr double S = Env::kObservationDim, A = Env::kActionDim;
   constexpr double f = sizeof(float), d = sizeof(double);
   const rl::LoopConfig& c = s.loop;
   const bool model = s.algo != "ddpg" && s.algo != "ddpg_matched";
@@ -464,36 +488,95 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
   for (const auto& folder : layout.folders) pggpm::apps::make_directories(dir.file(folder.name));
 }
 
-int train(int argc, char** argv) {
-  Settings s;
-  ConfigBinder binder;
-  bind_all(binder, s);
-  std::string out = "out/pendulum";
+/// The options of one invocation besides the configuration.
+struct Invocation {
+  std::string out;
   unsigned jobs = 0;
   bool plot = true, resume = false, overwrite = false;
   int checkpoint_every = 0;
+};
+
+/// The environment asked for: --env on the command line, else the JSON config's "env",
+/// else the pendulum. (Settings' defaults depend on it, so it is known before binding;
+/// an unreadable config file is reported later by the binder.)
+std::string requested_env(int argc, char** argv) {
+  if (const auto env = pggpm::apps::find_config_path(argc, argv, "--env", "a value: pendulum or lunar_lander")) return *env;
+  if (const auto path = pggpm::apps::find_config_path(argc, argv)) {
+    try {
+      const nlohmann::json j = nlohmann::json::parse(pggpm::io::read_file(*path, std::size_t{1} << 20));
+      if (j.is_object() && j.contains("env") && j["env"].is_string()) return j["env"].get<std::string>();
+    } catch (const std::exception&) {
+    }
+  }
+  return "pendulum";
+}
+
+template <class Env>
+int train_on(Settings& s, const ConfigBinder& binder, Invocation inv);
+
+int train(int argc, char** argv) {
+  std::string env;
+  try {
+    env = requested_env(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "train_pendulum: %s\n", e.what());
+    return pggpm::apps::kExitBadInput;
+  }
+  if (!pggpm::apps::train_pendulum::is_known_env(env)) {
+    std::fprintf(stderr, "train_pendulum: invalid configuration: env must be pendulum or lunar_lander (got '%s')\n",
+                 pggpm::apps::detail::excerpt(env).c_str());
+    return pggpm::apps::kExitBadInput;
+  }
+  Settings s(env);
+  ConfigBinder binder;
+  bind_all(binder, s);
+  Invocation inv;
+  inv.out = env == "pendulum" ? "out/pendulum" : "out/" + env;
   std::string config_path;
 
   CLI::App app{
-      "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1: learning curves over seeds.\n"
+      "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1 (or, with --env lunar_lander,\n"
+      "LunarLanderContinuous-v3): learning curves over seeds.\n"
       "With no flags: PGGPM, DDPG and DDPG at PGGPM's update ratio, seeds 0-9, 30 episodes."};
   app.set_version_flag("--version", std::string("train_pendulum (pggpm) ") + pggpm::version_string());
   app.add_option("--config", config_path, "JSON config file (keys = flag names); flags override it");
-  app.add_option("--out", out, "output directory (episodes.csv, config.json, summary.json, plots)")
+  app.add_option("--out", inv.out, "output directory (episodes.csv, config.json, summary.json, plots)")
       ->capture_default_str();
-  app.add_option("--jobs", jobs, "runs in parallel (0 = one per core)")->capture_default_str();
-  app.add_option("--plot", plot, "draw the learning curves with tools/plot_learning_curves.py (true/false)")
+  app.add_option("--jobs", inv.jobs, "runs in parallel (0 = one per core)")->capture_default_str();
+  app.add_option("--plot", inv.plot, "draw the learning curves with tools/plot_learning_curves.py (true/false)")
       ->capture_default_str();
-  app.add_option("--checkpoint_every", checkpoint_every,
+  app.add_option("--checkpoint_every", inv.checkpoint_every,
                  "write each run's full state to checkpoints/ every N episodes (0: only on Ctrl-C)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_flag("--resume", resume, "continue the run in --out (same configuration) from its checkpoints");
-  app.add_flag("--overwrite", overwrite, "remove the previous run's outputs in --out first");
+  app.add_flag("--resume", inv.resume, "continue the run in --out (same configuration) from its checkpoints");
+  app.add_flag("--overwrite", inv.overwrite, "remove the previous run's outputs in --out first");
   // 1. the JSON file over the defaults, 2. the flags over the file.
   if (const auto path = pggpm::apps::find_config_path(argc, argv)) binder.apply_json_file(*path);
   binder.add_cli_options(app);
   CLI11_PARSE(app, argc, argv);
+  if (s.env != env) {  // cannot happen: requested_env() read the same flag and file
+    std::fprintf(stderr, "train_pendulum: invalid configuration: env '%s' differs from '%s'\n", s.env.c_str(),
+                 env.c_str());
+    return pggpm::apps::kExitBadInput;
+  }
+  if (env == "pendulum") return train_on<Pendulum>(s, binder, inv);
+#ifdef PGGPM_HAVE_BOX2D
+  return train_on<pggpm::envs::LunarLander>(s, binder, inv);
+#else
+  std::fprintf(stderr,
+               "train_pendulum: invalid configuration: this build has no Box2D environments (pggpm::box2d_envs "
+               "was not built: install libbox2d-dev and reconfigure)\n");
+  return pggpm::apps::kExitBadInput;
+#endif
+}
+
+template <class Env>
+int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
+  std::string& out = inv.out;
+  unsigned& jobs = inv.jobs;
+  const bool plot = inv.plot, resume = inv.resume, overwrite = inv.overwrite;
+  const int checkpoint_every = inv.checkpoint_every;
 
   std::vector<RunSpec> runs;
   try {
@@ -502,6 +585,8 @@ int train(int argc, char** argv) {
                                   pggpm::apps::detail::excerpt(s.algo) + "')");
     if (s.episodes < 1)
       throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
+    if (s.steps < 0 || s.steps > (std::int64_t{1} << 40))
+      throw std::invalid_argument("steps must be in [0, 2^40] (got " + std::to_string(s.steps) + ")");
     if (out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
     if (resume && overwrite) throw std::invalid_argument("--resume and --overwrite exclude each other");
     s.resolve();
@@ -510,6 +595,7 @@ int train(int argc, char** argv) {
     rl::LoopConfig check = s.loop;
     check.algorithm = rl::Algorithm::kPGGPM;
     check.validate();
+    rl::ImaginaryRollout<Env>::check_config(check.augmentation.rollout);  // e.g. a known reward it lacks
     const auto seeds = pggpm::apps::parse_seeds(s.seeds, 100000);
     const bool pggpm = s.algo == "pggpm" || s.algo == "both" || s.algo == "all";
     const bool ddpg = s.algo == "ddpg" || s.algo == "both" || s.algo == "all";
@@ -517,15 +603,21 @@ int train(int argc, char** argv) {
     if (matched && s.loop.training.model_updates_per_step < 1)
       throw std::invalid_argument("ddpg_matched needs model_updates_per_step >= 1 (got " +
                                   std::to_string(s.loop.training.model_updates_per_step) + ")");
+    // With "all", DDPG at PGGPM's ratio is left out when it is DDPG itself (the same
+    // updates per step and planning): its runs would repeat the ddpg ones bit for bit.
+    const rl::TrainingConfig& t = s.loop.training;
+    const bool matched_is_ddpg =
+        t.model_updates_per_step == t.updates_per_step && t.model_planning_updates == t.planning_updates;
+    const bool run_matched = matched && !(s.algo == "all" && matched_is_ddpg);
     for (std::uint64_t seed : seeds) {
       if (pggpm) runs.push_back({rl::Algorithm::kPGGPM, seed});
       if (ddpg) runs.push_back({rl::Algorithm::kDDPG, seed});
-      if (matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step});
+      if (run_matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step});
     }
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
-    check_sizes(s, runs.size(), jobs);  // before the model probe allocates its GPs
-    gp::TransitionRewardGP<Pendulum::kObservationDim, Pendulum::kActionDim> probe(check.model);
-    rl::GPRolloutModel<Pendulum::kObservationDim, Pendulum::kActionDim> model(std::move(probe));
+    check_sizes<Env>(s, runs.size(), jobs);  // before the model probe allocates its GPs
+    gp::TransitionRewardGP<Env::kObservationDim, Env::kActionDim> probe(check.model);
+    rl::GPRolloutModel<Env::kObservationDim, Env::kActionDim> model(std::move(probe));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());
     return pggpm::apps::kExitBadInput;
@@ -541,8 +633,9 @@ int train(int argc, char** argv) {
   ::sigaction(SIGINT, &sa, nullptr);
 
   pggpm::apps::ProgressPrinter progress(stderr);
-  progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs (" + s.algo + ", seeds " +
-                   pggpm::apps::detail::excerpt(s.seeds) + ", " + std::to_string(s.episodes) + " episodes) on " +
+  const std::string budget = s.steps > 0 ? std::to_string(s.steps) + " steps" : std::to_string(s.episodes) + " episodes";
+  progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs on " + s.env + " (" + s.algo +
+                   ", seeds " + pggpm::apps::detail::excerpt(s.seeds) + ", " + budget + ") on " +
                    std::to_string(jobs) + " threads -> " + out);
   const RunContext context{s, dir, checkpoint_every, resume, progress};
   const auto t0 = std::chrono::steady_clock::now();
@@ -553,7 +646,7 @@ int train(int argc, char** argv) {
       return r;
     }
     try {
-      return run_one(context, runs[i]);
+      return run_one<Env>(context, runs[i]);
     } catch (const std::bad_alloc&) {
       r.error = "out of memory";
     } catch (const std::exception& e) {
@@ -589,7 +682,10 @@ int train(int argc, char** argv) {
   nlohmann::json sj = pggpm::apps::summary_json(summary);
   sj["total_wall_seconds"] = total;
   sj["jobs"] = jobs;
-  const std::string matched_label = "ddpg_r" + std::to_string(s.loop.training.model_updates_per_step);
+  const bool has_matched =
+      std::any_of(runs.begin(), runs.end(), [](const RunSpec& r) { return r.matched_updates > 0; });
+  const std::string matched_label =
+      has_matched ? "ddpg_r" + std::to_string(s.loop.training.model_updates_per_step) : std::string("ddpg");
   sj["ratios"] = {{"pggpm_over_ddpg",
                    pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", "ddpg"))},
                   {"pggpm_over_" + matched_label,
@@ -600,13 +696,21 @@ int train(int argc, char** argv) {
 
   const std::string source = PGGPM_SOURCE_DIR;
   const std::string script = source + "/tools/plot_learning_curves.py", python = source + "/.venv/bin/python";
-  const std::vector<std::string> plot_args = {python,
+  std::vector<std::string> plot_args = {python,
                                               script,
                                               out + "/episodes.csv",
                                               "--out",
                                               out + "/learning_curves",
                                               "--threshold",
                                               pggpm::apps::format_number(s.threshold)};
+  if (s.env == "lunar_lander") {
+    // Episodes of different lengths: real steps on the x axis, one point per evaluation.
+    const std::int64_t bin = s.loop.training.eval_interval_steps > 0 ? s.loop.training.eval_interval_steps : 10000;
+    for (const std::string& a : {std::string("--x"), std::string("steps"), std::string("--bin"), std::to_string(bin),
+                                 std::string("--title"),
+                                 std::string("LunarLanderContinuous-v3: evaluation return, median and IQR over seeds")})
+      plot_args.push_back(a);
+  }
   if (plot) {
     if (!source.empty() && ::access(python.c_str(), X_OK) == 0 && ::access(script.c_str(), R_OK) == 0) {
       const int rc = run_program(plot_args);

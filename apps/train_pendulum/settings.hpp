@@ -18,8 +18,14 @@
 
 namespace pggpm::apps::train_pendulum {
 
-/// What one invocation runs. Defaults = the no-flag command: the paper's comparison.
+/// The environments the tool trains on ("lunar_lander" needs pggpm::box2d_envs).
+inline bool is_known_env(const std::string& env) { return env == "pendulum" || env == "lunar_lander"; }
+
+/// What one invocation runs. Defaults = the no-flag command: the paper's comparison on
+/// the pendulum; with env "lunar_lander", rl::lunar_lander_config() and its budget.
 struct Settings {
+  /// "pendulum" (Pendulum-v1) or "lunar_lander" (LunarLanderContinuous-v3).
+  std::string env = "pendulum";
   /// "all": PGGPM, DDPG and DDPG at PGGPM's update ratio (ddpg_matched, labelled
   /// ddpg_r<model_updates_per_step>); "both": PGGPM and DDPG.
   std::string algo = "all";
@@ -27,16 +33,30 @@ struct Settings {
   /// 128-128 networks of the preset.
   std::string seeds = "0-9";
   int episodes = 30;
-  double threshold = -200;  ///< "good control" (paper Fig. 3)
+  /// Real steps per run, at most: a run ends after the episode in which its steps reach
+  /// this (0: no limit; the episodes bound it).
+  std::int64_t steps = 0;
+  double threshold = -200;  ///< "good control" (paper Fig. 3); the lander's "solved" is 200
   rl::LoopConfig loop;      ///< set in the constructor
   // Eigen vectors of the configuration, bound as lists and copied in by resolve().
   std::vector<double> transition_length_scales, reward_length_scales;
   std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
 
-  Settings() {
-    // The measured comparison settings (rl/presets.hpp): 128-128 networks, batch 64,
-    // tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from s'.
-    loop = rl::pendulum_comparison_config();
+  explicit Settings(const std::string& environment = "pendulum") {
+    if (environment == "lunar_lander") {
+      // rl/presets.hpp: 256-256 networks, batch 100, learned reward and kernels; 3·10⁵
+      // real steps per run, evaluated every 10⁴ steps; three seeds (a benchmark run).
+      env = environment;
+      loop = rl::lunar_lander_config();
+      seeds = "0-2";
+      episodes = 1000000;
+      steps = 300000;
+      threshold = 200;
+    } else {
+      // The measured comparison settings (rl/presets.hpp): 128-128 networks, batch 64,
+      // tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from s'.
+      loop = rl::pendulum_comparison_config();
+    }
     const auto to_std = [](const Eigen::VectorXd& v) {
       std::vector<double> out(static_cast<std::size_t>(v.size()));
       for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = v[i];
@@ -86,11 +106,13 @@ inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPCon
 /// Every configuration field, under its own name.
 inline void bind_all(ConfigBinder& b, Settings& s) {
   // The comparison.
+  b.bind("env", s.env, "environment: pendulum or lunar_lander (whose defaults differ: rl/presets.hpp)");
   b.bind("algo", s.algo,
          "pggpm, ddpg, ddpg_matched (DDPG at model_updates_per_step updates per real step), both (pggpm and ddpg) "
          "or all (the three)");
   b.bind("seeds", s.seeds, "seed list: 7, 0-9, 1,3,5, 0-4,10");
   b.bind("episodes", s.episodes, "training episodes per run");
+  b.bind("steps", s.steps, "real steps per run at most (0: no limit)");
   b.bind("threshold", s.threshold, "good-control evaluation mean for the summary");
   // DDPG (rl/ddpg.hpp).
   rl::DDPGConfig& a = s.loop.agent;
@@ -125,7 +147,9 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("ou_theta", t.ou_theta, "Ornstein-Uhlenbeck theta");
   b.bind("ou_dt", t.ou_dt, "Ornstein-Uhlenbeck dt");
   b.bind("replay_capacity", t.replay_capacity, "real replay capacity");
-  b.bind("eval_episodes", t.eval_episodes, "fixed evaluation starts after every episode");
+  b.bind("eval_episodes", t.eval_episodes, "fixed evaluation starts per evaluation");
+  b.bind("eval_interval_steps", t.eval_interval_steps,
+         "evaluate when the real steps pass a multiple of this (0: after every episode)");
   b.bind("eval_seed_base", t.eval_seed_base, "first evaluation seed (>= 2^31)");
   // Algorithm 2's model part (rl/model/augmentation.hpp, rl/model/imaginary_rollout.hpp).
   rl::ModelAugmentationConfig& g = s.loop.augmentation;

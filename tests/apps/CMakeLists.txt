@@ -15,6 +15,12 @@ if(PGGPM_BUILD_APPS)
   add_test(NAME apps.train_pendulum.tiny_run
            COMMAND ${CMAKE_COMMAND} -DMODE=run -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/run
                    -P ${_tp_check})
+  if(TARGET pggpm::box2d_envs)
+    add_test(NAME apps.train_pendulum.lunar_lander
+             COMMAND ${CMAKE_COMMAND} -DMODE=lander -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/lander
+                     -P ${_tp_check})
+    set_tests_properties(apps.train_pendulum.lunar_lander PROPERTIES TIMEOUT 300)
+  endif()
   add_test(NAME apps.train_pendulum.bad_flag
            COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_flag
                    "-DARGS=--no_such_flag;1" -DEXPECT=--no_such_flag -P ${_tp_check})

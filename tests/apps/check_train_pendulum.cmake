@@ -7,6 +7,12 @@
 #               update count and a hanging-start return, both ratios in summary.json, and that config.json
 #               is accepted back as --config (and reproduces the CSV bytes but wall_seconds,
 #               and every policies/<algo>-seed<N>.pggpm record byte for byte)
+#   -DMODE=lander -DEXE=... -DOUT=...
+#               --env lunar_lander with a 600-step budget: pggpm and ddpg only (at one update
+#               per real step DDPG at PGGPM's ratio is DDPG), each run ends after the
+#               episode that reaches 600 steps, evaluations only where the steps passed a
+#               multiple of 300, no hanging-start column, steps to the threshold in
+#               summary.json, and config.json reproduces the CSV
 #   -DMODE=fail -DEXE=... -DOUT=... -DARGS="a;b" -DEXPECT=text
 #               must exit non-zero, print EXPECT on stderr and write no outputs
 #   -DMODE=resume -DEXE=... -DOUT=...
@@ -191,6 +197,75 @@ if(MODE STREQUAL "run")
       message(FATAL_ERROR "policies/${run}.pggpm differs between --jobs 2 and --jobs 1")
     endif()
   endforeach()
+elseif(MODE STREQUAL "lander")
+  file(REMOVE_RECURSE "${OUT}")
+  set(lander --env lunar_lander --seeds 1 --steps 600 --warmup_steps 200 --eval_interval_steps 300
+             --actor_hidden 16 --critic_hidden 16 --batch_size 16 --eval_episodes 1 --model_buffer_size 100
+             --rollout_batch 8 --transition_budget 40 --reward_budget 40 --hyperparameter_subset 40 --plot false
+             --jobs 2)
+  execute_process(COMMAND "${EXE}" ${lander} --out "${OUT}/a" RESULT_VARIABLE rc OUTPUT_VARIABLE stdout
+                  ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum --env lunar_lander failed (${rc}):\n${stdout}\n${stderr}")
+  endif()
+  if(NOT stdout MATCHES "\nddpg " OR NOT stdout MATCHES "\npggpm " OR stdout MATCHES "ddpg_r1")
+    message(FATAL_ERROR "the lander's summary should have pggpm and ddpg rows only:\n${stdout}")
+  endif()
+  file(READ "${OUT}/a/config.json" cj)
+  string(JSON env GET "${cj}" env)
+  if(NOT env STREQUAL "lunar_lander")
+    message(FATAL_ERROR "config.json says env '${env}'")
+  endif()
+  file(READ "${OUT}/a/summary.json" sj)
+  string(JSON t GET "${sj}" threshold)
+  string(JSON steps ERROR_VARIABLE e GET "${sj}" algorithms 0 steps_to_threshold median)
+  if(NOT t EQUAL 200 OR e)
+    message(FATAL_ERROR "summary.json: threshold ${t} (expected the lander's 200), steps_to_threshold ${e}")
+  endif()
+  file(STRINGS "${OUT}/a/episodes.csv" lines)
+  list(LENGTH lines n)
+  math(EXPR last "${n} - 1")
+  set(seen "")
+  set(previous_steps 0)
+  set(previous_algo "")
+  foreach(i RANGE 1 ${last})
+    list(GET lines ${i} row)
+    string(REPLACE "," ";" f "${row}")
+    list(GET f 0 algo)
+    list(GET f 3 env_steps)
+    list(GET f 8 eval_mean)
+    list(GET f 10 hanging)
+    if(NOT algo STREQUAL previous_algo)
+      set(previous_steps 0)
+      set(previous_algo "${algo}")
+    endif()
+    if(NOT hanging STREQUAL "nan")
+      message(FATAL_ERROR "the lander has no hanging start, yet: ${row}")
+    endif()
+    math(EXPR before "${previous_steps} / 300")
+    math(EXPR after "${env_steps} / 300")
+    if(before EQUAL after AND NOT eval_mean STREQUAL "nan")
+      message(FATAL_ERROR "evaluated without passing a multiple of 300 steps: ${row}")
+    endif()
+    if(NOT before EQUAL after AND eval_mean STREQUAL "nan")
+      message(FATAL_ERROR "not evaluated although a multiple of 300 steps passed: ${row}")
+    endif()
+    if(previous_steps GREATER_EQUAL 600)
+      message(FATAL_ERROR "an episode after the 600-step budget was used up: ${row}")
+    endif()
+    set(previous_steps ${env_steps})
+    list(APPEND seen ${algo})
+  endforeach()
+  list(REMOVE_DUPLICATES seen)
+  if(NOT seen STREQUAL "ddpg;pggpm")
+    message(FATAL_ERROR "episodes.csv algorithms: ${seen}")
+  endif()
+  execute_process(COMMAND "${EXE}" --config "${OUT}/a/config.json" --jobs 1 --plot false --out "${OUT}/b"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum --config <the lander's config.json> failed (${rc}):\n${stderr}")
+  endif()
+  expect_same_results("${OUT}/a" "${OUT}/b" "the lander's config.json, --jobs 1")
 elseif(MODE STREQUAL "fail")
   file(REMOVE_RECURSE "${OUT}")
   execute_process(COMMAND "${EXE}" ${ARGS} ${tiny} --out "${OUT}"

@@ -41,6 +41,15 @@ TEST(Progress, FormatsEpisodeReturnsBasisElapsedAndTimeLeft) {
   EXPECT_NE(format_progress(p).find("1h06m  ~10h00m left"), std::string::npos) << format_progress(p);
 }
 
+TEST(Progress, AStepBudgetShowsStepsAndEstimatesByThem) {
+  ProgressState p = state("pggpm/seed 0", 41);
+  p.max_steps = 300000;
+  p.env_steps = 100000;
+  p.elapsed_seconds = 600;
+  EXPECT_EQ(format_progress(p),
+            "pggpm/seed 0  ep 41 step 100000/300000  return -812.2  eval -401.5  basis 57  10m00s  ~20m00s left");
+}
+
 TEST(Progress, PlainLinesWhenNotATerminal) {
   std::FILE* f = std::tmpfile();
   ASSERT_NE(f, nullptr);

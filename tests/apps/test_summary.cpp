@@ -33,6 +33,27 @@ TEST(Percentile, MatchesNumpyLinear) {
   EXPECT_TRUE(std::isnan(percentile({}, 50)));
 }
 
+TEST(Summary, StepsToThresholdAndTheLastEvaluatedRowIsFinal) {
+  // Evaluations every other episode (NaN between them), as with eval_interval_steps.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<EpisodeRow> rows = curve("td3", 0, {nan, -50, nan, 210, nan});  // reaches at 4 (800 steps)
+  const std::vector<EpisodeRow> more = curve("td3", 1, {nan, 250, nan, 180, nan});  // at 2 (400 steps)
+  rows.insert(rows.end(), more.begin(), more.end());
+  const Summary s = summarize(rows, 200);
+  ASSERT_EQ(s.algorithms.size(), 1u);
+  const AlgorithmSummary& a = s.algorithms[0];
+  EXPECT_EQ(*a.seeds[0].steps_to_threshold, 800u);
+  EXPECT_EQ(*a.seeds[1].steps_to_threshold, 400u);
+  EXPECT_DOUBLE_EQ(a.median_steps, 600);
+  EXPECT_DOUBLE_EQ(a.q25_steps, 500);
+  EXPECT_DOUBLE_EQ(a.q75_steps, 700);
+  EXPECT_DOUBLE_EQ(a.seeds[0].final_eval_mean, 210);  // the last evaluated row, not the NaN after it
+  EXPECT_DOUBLE_EQ(a.final_eval_mean, (210.0 + 180.0) / 2);
+  const nlohmann::json j = summary_json(s);
+  EXPECT_EQ(j["algorithms"][0]["steps_to_threshold"]["median"], 600.0);
+  EXPECT_NE(summary_table(s).find("600 [500, 700]"), std::string::npos) << summary_table(s);
+}
+
 TEST(Summary, EpisodesToThresholdMedianIQRAndFinal) {
   std::vector<EpisodeRow> rows;
   auto add = [&rows](std::vector<EpisodeRow> r) { rows.insert(rows.end(), r.begin(), r.end()); };
