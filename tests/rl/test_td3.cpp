@@ -14,8 +14,10 @@
 #include "ddpg_reference.hpp"
 #include "expect_error.hpp"
 #include "gradient_check.hpp"
+#include "pggpm/envs/pendulum.hpp"
 #include "pggpm/io/binary.hpp"
 #include "pggpm/nn/init.hpp"
+#include "pggpm/rl/training_loop.hpp"
 
 namespace pggpm::rl {
 namespace {
@@ -403,6 +405,35 @@ TEST(TD3, BadOptionsAreRefusedByName) {
     c.policy_delay = bad;
     refused(c, "DDPGConfig.policy_delay", bad == 0 ? "got 0" : "got -2");
   }
+}
+
+// In the training loop: the episode's actor loss averages the updates that stepped the
+// actor (a delayed actor's NaN stays out), and a checkpoint resumes bit for bit.
+TEST(TD3, TrainsInTheLoopAndResumesBitForBit) {
+  DDPGConfig agent;
+  agent.actor_hidden = {16};
+  agent.critic_hidden = {16};
+  agent.batch_size = 16;
+  agent = td3_config(agent);
+  TrainingConfig t;
+  t.warmup_steps = 101;  // 99 updates in the first episode: the actor steps on 49 of them
+  t.eval_episodes = 1;
+  t.replay_capacity = 5000;
+  using Loop = TrainingLoop<envs::Pendulum>;
+  Loop a(envs::Pendulum(), envs::Pendulum(), agent, t, 5);
+  const EpisodeRecord first = a.run_episode();
+  EXPECT_EQ(first.updates, 99u);
+  EXPECT_TRUE(std::isfinite(first.actor_loss) && std::isfinite(first.critic_loss));
+  const std::string checkpoint = a.save();
+  Loop b(envs::Pendulum(), envs::Pendulum(), agent, t, 5);
+  b.load(checkpoint);
+  EXPECT_EQ(b.save(), checkpoint);
+  const EpisodeRecord ra = a.run_episode(), rb = b.run_episode();
+  EXPECT_EQ(ra.train_return, rb.train_return);
+  EXPECT_EQ(ra.critic_loss, rb.critic_loss);
+  EXPECT_EQ(ra.actor_loss, rb.actor_loss);
+  EXPECT_EQ(ra.evaluation.returns, rb.evaluation.returns);
+  EXPECT_EQ(a.save(), b.save());
 }
 
 }  // namespace

@@ -276,7 +276,7 @@ class TrainingLoop {
     record.env_steps = env_steps_;
     if (losses.updates > 0) {
       record.critic_loss = losses.critic / static_cast<double>(losses.updates);
-      record.actor_loss = losses.actor / static_cast<double>(losses.updates);
+      if (losses.actor_updates > 0) record.actor_loss = losses.actor / static_cast<double>(losses.actor_updates);
     }
     record.updates = agent_.updates();
     if (augmentation_) {
@@ -443,7 +443,7 @@ class TrainingLoop {
 
   struct UpdateLosses {
     double critic = 0, actor = 0;
-    std::uint64_t updates = 0;
+    std::uint64_t updates = 0, actor_updates = 0;  // actor: over the updates that stepped it
   };
 
   /// Algorithm 2 lines 17–22: one minibatch, one agent update.
@@ -451,7 +451,10 @@ class TrainingLoop {
     sample_minibatch(batch_);
     const DDPGUpdateStats stats = agent_.update(batch_);
     losses.critic += stats.critic_loss;
-    losses.actor += stats.actor_loss;
+    if (stats.actor_updated) {
+      losses.actor += stats.actor_loss;
+      ++losses.actor_updates;
+    }
     ++losses.updates;
   }
 
