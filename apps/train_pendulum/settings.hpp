@@ -130,6 +130,11 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
          "last-layer uniform init bound (<= 0: fan-in, PyTorch's default; the DDPG paper: 0.003)");
   b.bind("normalized_critic_actions", a.normalized_critic_actions,
          "the critic sees actions in [-1, 1] (false: in newton-metres)");
+  b.bind("twin_critics", a.twin_critics, "TD3: two critics, the target takes their minimum");
+  b.bind("target_policy_noise", a.target_policy_noise,
+         "TD3: target-policy smoothing sigma, fraction of the action half-range (0 = off)");
+  b.bind("target_noise_clip", a.target_noise_clip, "TD3: the smoothing noise is clipped to [-c, c] (same units)");
+  b.bind("policy_delay", a.policy_delay, "TD3: actor and target updates on every policy_delay-th update");
   // Training loop (rl/training_loop.hpp).
   rl::TrainingConfig& t = s.loop.training;
   b.bind("warmup_steps", t.warmup_steps, "uniform-random steps before learning");
