@@ -83,10 +83,12 @@ def summary(rows, threshold):
 
 
 def label(algo):
-    """train_pendulum's algorithm names, spelled out: ddpg_r<N> is DDPG at N updates per real step."""
-    if algo.startswith("ddpg_r") and algo[6:].isdigit():
-        return f"DDPG, {algo[6:]} updates per real step ({algo})"
-    return {"pggpm": "PGGPM", "ddpg": "DDPG, 1 update per real step (ddpg)"}.get(algo, algo)
+    """train_pendulum's algorithm names, spelled out: ddpg_r<N> (td3_r<N>) is DDPG (TD3) at N updates per real step."""
+    for agent, name in (("ddpg", "DDPG"), ("td3", "TD3")):
+        if algo.startswith(agent + "_r") and algo[len(agent) + 2:].isdigit():
+            return f"{name}, {algo[len(agent) + 2:]} updates per real step ({algo})"
+    return {"pggpm": "PGGPM", "ddpg": "DDPG, 1 update per real step (ddpg)",
+            "td3": "TD3, 1 update per real step (td3)"}.get(algo, algo)
 
 
 def plot(rows, threshold, out, title, x_axis="episode", bin_steps=10000):

@@ -102,13 +102,22 @@ struct RunSpec {
   /// DDPG at PGGPM's update ratio: this many updates per real step (0: the
   /// configuration's updates_per_step).
   int matched_updates = 0;
+  /// The model-free rows' name: "ddpg", or "td3" when the agent has any of TD3's options.
+  std::string agent = "ddpg";
 };
 
-/// The run's algorithm label in the CSV, the summary and file names: "pggpm", "ddpg", or
-/// "ddpg_r<N>" for DDPG given N = model_updates_per_step updates per real step.
+/// "td3" when the agent uses any of TD3's three changes (rl/ddpg.hpp), else "ddpg".
+std::string agent_name(const rl::DDPGConfig& a) {
+  return a.twin_critics || a.target_policy_noise > 0 || a.policy_delay > 1 ? "td3" : "ddpg";
+}
+
+/// The run's algorithm label in the CSV, the summary and file names: "pggpm", the agent
+/// ("ddpg" or "td3"), or "<agent>_r<N>" for it given N = model_updates_per_step updates
+/// per real step.
 std::string algorithm_label(const RunSpec& r) {
-  if (r.matched_updates > 0) return "ddpg_r" + std::to_string(r.matched_updates);
-  return rl::algorithm_name(r.algorithm);
+  if (r.algorithm == rl::Algorithm::kPGGPM) return rl::algorithm_name(r.algorithm);
+  if (r.matched_updates > 0) return r.agent + "_r" + std::to_string(r.matched_updates);
+  return r.agent;
 }
 std::string run_name(const RunSpec& r) { return algorithm_label(r) + "/seed " + std::to_string(r.seed); }
 /// "<algo>-seed<N>": the run's file stem in policies/, runs/ and checkpoints/.
@@ -336,7 +345,8 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
 }
 
 /// Per-seed detail and PGGPM's ratios to both DDPG rows under the summary table.
-std::string summary_details(const pggpm::apps::Summary& summary, const std::string& matched) {
+std::string summary_details(const pggpm::apps::Summary& summary, const std::string& agent,
+                            const std::string& matched) {
   std::string out;
   for (const auto& a : summary.algorithms) {
     std::string eps, secs;
@@ -348,7 +358,9 @@ std::string summary_details(const pggpm::apps::Summary& summary, const std::stri
     out += a.algorithm + " episodes to threshold per seed:" + eps + "\n";
     out += a.algorithm + " wall s to threshold per seed:  " + secs + "\n";
   }
-  for (const std::string& other : {std::string("ddpg"), matched}) {
+  std::vector<std::string> others = {agent};
+  if (matched != agent) others.push_back(matched);
+  for (const std::string& other : others) {
     const double ratio = pggpm::apps::median_episodes_ratio(summary, "pggpm", other);
     if (!pggpm::apps::find_algorithm(summary, "pggpm") || !pggpm::apps::find_algorithm(summary, other)) continue;
     out += "median episodes to threshold, pggpm / " + other + ": " + pggpm::apps::detail::fmt(ratio, "%.3f") + "\n";
@@ -609,10 +621,11 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
     const bool matched_is_ddpg =
         t.model_updates_per_step == t.updates_per_step && t.model_planning_updates == t.planning_updates;
     const bool run_matched = matched && !(s.algo == "all" && matched_is_ddpg);
+    const std::string agent = agent_name(s.loop.agent);
     for (std::uint64_t seed : seeds) {
-      if (pggpm) runs.push_back({rl::Algorithm::kPGGPM, seed});
-      if (ddpg) runs.push_back({rl::Algorithm::kDDPG, seed});
-      if (run_matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step});
+      if (pggpm) runs.push_back({rl::Algorithm::kPGGPM, seed, 0, agent});
+      if (ddpg) runs.push_back({rl::Algorithm::kDDPG, seed, 0, agent});
+      if (run_matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step, agent});
     }
     if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
     check_sizes<Env>(s, runs.size(), jobs);  // before the model probe allocates its GPs
@@ -684,14 +697,15 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   sj["jobs"] = jobs;
   const bool has_matched =
       std::any_of(runs.begin(), runs.end(), [](const RunSpec& r) { return r.matched_updates > 0; });
+  const std::string agent = agent_name(s.loop.agent);
   const std::string matched_label =
-      has_matched ? "ddpg_r" + std::to_string(s.loop.training.model_updates_per_step) : std::string("ddpg");
-  sj["ratios"] = {{"pggpm_over_ddpg",
-                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", "ddpg"))},
+      has_matched ? agent + "_r" + std::to_string(s.loop.training.model_updates_per_step) : agent;
+  sj["ratios"] = {{"pggpm_over_" + agent,
+                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", agent))},
                   {"pggpm_over_" + matched_label,
                    pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
   pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
-  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary, matched_label).c_str());
+  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary, agent, matched_label).c_str());
   std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
 
   const std::string source = PGGPM_SOURCE_DIR;

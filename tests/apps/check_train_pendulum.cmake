@@ -12,7 +12,8 @@
 #               per real step DDPG at PGGPM's ratio is DDPG), each run ends after the
 #               episode that reaches 600 steps, evaluations only where the steps passed a
 #               multiple of 300, no hanging-start column, steps to the threshold in
-#               summary.json, and config.json reproduces the CSV
+#               summary.json, and config.json reproduces the CSV; with TD3's options the
+#               model-free rows are labelled td3
 #   -DMODE=fail -DEXE=... -DOUT=... -DARGS="a;b" -DEXPECT=text
 #               must exit non-zero, print EXPECT on stderr and write no outputs
 #   -DMODE=resume -DEXE=... -DOUT=...
@@ -266,6 +267,13 @@ elseif(MODE STREQUAL "lander")
     message(FATAL_ERROR "train_pendulum --config <the lander's config.json> failed (${rc}):\n${stderr}")
   endif()
   expect_same_results("${OUT}/a" "${OUT}/b" "the lander's config.json, --jobs 1")
+  # An agent with TD3's options is labelled td3.
+  execute_process(COMMAND "${EXE}" ${lander} --algo ddpg --twin_critics true --policy_delay 2 --out "${OUT}/td3"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  file(GLOB td3_runs RELATIVE "${OUT}/td3/runs" "${OUT}/td3/runs/*.csv")
+  if(NOT rc EQUAL 0 OR NOT td3_runs STREQUAL "td3-seed1.csv" OR NOT stdout MATCHES "\ntd3 ")
+    message(FATAL_ERROR "--twin_critics true should give td3 rows (${rc}, runs '${td3_runs}'):\n${stdout}\n${stderr}")
+  endif()
 elseif(MODE STREQUAL "fail")
   file(REMOVE_RECURSE "${OUT}")
   execute_process(COMMAND "${EXE}" ${ARGS} ${tiny} --out "${OUT}"
