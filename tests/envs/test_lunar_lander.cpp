@@ -411,12 +411,14 @@ TEST(LunarLanderHooks, ProjectionRoundsTheContactsOnly) {
   EXPECT_TRUE(std::isnan(o(6)));
 }
 
+// transition_reward is step()'s reward on every real transition that did not terminate
+// (up to the observations' float32 rounding), and −100 off the screen.
 TEST(LunarLanderHooks, RealObservationsAreFixedPointsAndTerminalObservationsEndEpisodes) {
   LunarLander env;
   pggpm::Pcg64 rng(7);
-  int terminal_seen = 0;
+  int terminal_seen = 0, transitions_checked = 0;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    env.reset(seed);
+    Observation before = env.reset(seed);
     for (int t = 0; t < 1000; ++t) {
       // Strong random side thrust, so some episodes leave the screen.
       const Action a(rng.uniform(-1.0, 1.0), seed % 2 ? 1.0 : -1.0);
@@ -424,14 +426,22 @@ TEST(LunarLanderHooks, RealObservationsAreFixedPointsAndTerminalObservationsEndE
       Observation p = r.observation;
       LunarLander::project_observation(p);
       ASSERT_EQ(p, r.observation) << "seed " << seed << " step " << t;
+      if (!r.terminated) {
+        EXPECT_NEAR(LunarLander::transition_reward(before, a, r.observation), r.reward, 1e-4)
+            << "seed " << seed << " step " << t;
+        ++transitions_checked;
+      }
       if (LunarLander::terminal_observation(r.observation)) {
+        EXPECT_EQ(LunarLander::transition_reward(before, a, r.observation), -100.0);
         ++terminal_seen;
         EXPECT_TRUE(r.terminated) << "seed " << seed << " step " << t;
         EXPECT_EQ(r.reward, -100.0);
       }
       if (r.terminated || r.truncated) break;
+      before = r.observation;
     }
   }
+  EXPECT_GT(transitions_checked, 1000);
   EXPECT_GT(terminal_seen, 0) << "no episode left the screen: the test did not exercise the hook";
 }
 

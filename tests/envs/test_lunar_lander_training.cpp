@@ -37,13 +37,24 @@ LoopConfig small_lander_config() {
   return c;
 }
 
-TEST(LunarLanderTraining, PresetNeedsTheLearnedReward) {
+TEST(LunarLanderTraining, KnownRewardIsTheTransitionRewardOfTheImaginedTransitions) {
   LoopConfig c = small_lander_config();
-  EXPECT_FALSE(c.augmentation.rollout.known_reward);
-  c.augmentation.rollout.known_reward = true;
-  EXPECT_THROW(Loop(LunarLander(), LunarLander(), c, 0), Error);
-  c.algorithm = Algorithm::kDDPG;  // no model part: nothing needs a reward function
-  EXPECT_NO_THROW(Loop(LunarLander(), LunarLander(), c, 0));
+  EXPECT_FALSE(c.augmentation.rollout.known_reward);  // the preset learns the reward
+  c.augmentation.rollout.known_reward = true;         // LunarLander::transition_reward
+  Loop loop(LunarLander(), LunarLander(), c, 2);
+  while (loop.env_steps() < 400) loop.run_episode();
+  const ReplayBuffer<float>& imagined = loop.augmentation()->imaginary_replay();
+  ASSERT_GT(imagined.size(), 0);
+  for (Eigen::Index i = 0; i < imagined.size(); ++i) {
+    LunarLander::Observation s, next;
+    LunarLander::Action a;
+    for (int k = 0; k < LunarLander::kObservationDim; ++k) {
+      s[k] = imagined.observation(i)[k];
+      next[k] = imagined.next_observation(i)[k];
+    }
+    for (int k = 0; k < LunarLander::kActionDim; ++k) a[k] = imagined.action(i)[k];
+    ASSERT_EQ(imagined.reward(i), static_cast<float>(LunarLander::transition_reward(s, a, next))) << i;
+  }
 }
 
 TEST(LunarLanderTraining, PGGPMImaginesValidObservationsAndIsDeterministic) {

@@ -47,6 +47,11 @@
 //         the known reward as a function of the observation before the step and the
 //         action (so imagined transitions can be scored without a learned reward model);
 //         `has_known_reward_v<E>`. Without it, imagination needs the learned reward.
+//     static double transition_reward(const Observation& obs, const Action& action,
+//                                     const Observation& next_obs);
+//         the known reward when it depends on the next observation too (the lander's
+//         difference of shapings); used where there is no reward(obs, action);
+//         `has_transition_reward_v<E>`.
 //     static void project_observation(Eigen::Ref<Observation> obs);
 //         maps an arbitrary (predicted) vector back onto the set of valid observations;
 //         `has_observation_projection_v<E>`.
@@ -110,6 +115,18 @@ struct has_known_reward<E, std::void_t<decltype(E::reward(std::declval<const typ
                                         double>> {};
 
 template <class E, class = void>
+struct has_transition_reward : std::false_type {};
+template <class E>
+struct has_transition_reward<
+    E, std::void_t<decltype(E::transition_reward(std::declval<const typename E::Observation&>(),
+                                                 std::declval<const typename E::Action&>(),
+                                                 std::declval<const typename E::Observation&>()))>>
+    : std::bool_constant<std::is_same_v<decltype(E::transition_reward(std::declval<const typename E::Observation&>(),
+                                                                      std::declval<const typename E::Action&>(),
+                                                                      std::declval<const typename E::Observation&>())),
+                                        double>> {};
+
+template <class E, class = void>
 struct has_observation_projection : std::false_type {};
 template <class E>
 struct has_observation_projection<
@@ -134,6 +151,10 @@ inline constexpr bool is_environment_v = detail::has_environment_members<E>::val
 /// True when E has the static known reward E::reward(obs, action) (a double).
 template <class E>
 inline constexpr bool has_known_reward_v = detail::has_known_reward<E>::value;
+
+/// True when E has the static known reward E::transition_reward(obs, action, next_obs).
+template <class E>
+inline constexpr bool has_transition_reward_v = detail::has_transition_reward<E>::value;
 
 /// True when E has the static E::project_observation(obs).
 template <class E>

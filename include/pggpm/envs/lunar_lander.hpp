@@ -53,11 +53,12 @@
 // NumPy's `integers`, which pggpm::Pcg64 does not reproduce), rendering and particles
 // (which gymnasium creates only when rendering), the discrete action space.
 //
-// Model rollouts (envs/environment.hpp's optional hooks). The lander has no known reward
-// (no static reward(obs, action)): its reward is a difference of shapings, so it depends
-// on the observation after the step (and on contacts and sleep, which the observation
-// does not determine), not on (observation, action) alone; a model-based learner must
-// learn it (the reward GP). It does offer
+// Model rollouts (envs/environment.hpp's optional hooks). The lander has no
+// reward(obs, action): its reward is a difference of shapings, so it depends on the
+// observation after the step. It offers
+//   transition_reward(s, a, s'): shaping(s') − shaping(s) − engine_cost(a), or −100 when
+//     s' is off the screen: the reward as far as the observations determine it (a crash
+//     of the body and coming to rest, ±100, do not show in them);
 //   project_observation: the two contact flags rounded to 0 or 1, the only values they
 //     take (gymnasium's observation-space box bounds nothing: real angles pass ±2π);
 //   terminal_observation: |s0| ≥ 1 (the lander has left the screen), the part of the
@@ -220,6 +221,15 @@ class LunarLander {
     for (int i = 6; i < 8; ++i)
       if (!std::isnan(obs(i))) obs(i) = obs(i) >= 0.5 ? 1.0 : 0.0;
   }
+  /// The reward of a transition as far as the observations determine it:
+  /// shaping(s') − shaping(s) − engine_cost(a), or −100 when s' is off the screen
+  /// (terminal_observation). Not in it: the −100 of a crash, the +100 of coming to rest.
+  /// On real transitions it is step()'s reward up to the float32 rounding of the
+  /// observations (tests/envs/test_lunar_lander.cpp).
+  static double transition_reward(const Observation& s, const Action& a, const Observation& s_next) {
+    if (terminal_observation(s_next)) return -100.0;
+    return (shaping(s_next) - shaping(s)) - engine_cost(a);
+  }
   /// True when the observation alone ends the episode: the lander has left the screen
   /// (|x| ≥ 1 in observation units, gymnasium's `abs(state[0]) >= 1.0`).
   static bool terminal_observation(const Observation& obs) { return std::abs(obs(0)) >= 1.0; }
@@ -289,7 +299,8 @@ class LunarLander {
 static_assert(is_environment_v<LunarLander>, "LunarLander must follow the environment contract");
 static_assert(!has_known_reward_v<LunarLander>,
               "LunarLander's reward depends on the next state: it offers no static reward(obs, action)");
-static_assert(has_observation_projection_v<LunarLander> && has_terminal_observation_v<LunarLander>,
-              "LunarLander provides the projection and terminal-observation hooks");
+static_assert(has_transition_reward_v<LunarLander> && has_observation_projection_v<LunarLander> &&
+                  has_terminal_observation_v<LunarLander>,
+              "LunarLander provides the transition-reward, projection and terminal-observation hooks");
 
 }  // namespace pggpm::envs

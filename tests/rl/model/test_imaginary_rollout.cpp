@@ -263,6 +263,36 @@ TEST(ImaginaryRollout, TerminalObservationEndsTheBranchWithATerminalTransition) 
   }
 }
 
+// An environment whose known reward needs the next observation.
+struct TransitionRewardEnv {
+  static constexpr int kObservationDim = 3;
+  static constexpr int kActionDim = 1;
+  using Observation = Eigen::Matrix<double, 3, 1>;
+  using Action = Eigen::Matrix<double, 1, 1>;
+  static double transition_reward(const Observation& s, const Action& a, const Observation& next) {
+    return 10 * next(2) - s(2) + a(0);
+  }
+};
+
+TEST(ImaginaryRollout, TransitionRewardScoresWithTheStoredNextObservation) {
+  ImaginaryRolloutConfig config;
+  config.known_reward = true;
+  config.noise_sigma = 0;
+  config.horizon = 2;
+  ImaginaryRollout<TransitionRewardEnv> rollout(config, kLow, kHigh, 1);
+  DriftModel model;  // θ̇ += 1; its reward (−1) must not be used
+  Eigen::MatrixXd starts(3, 1);
+  starts << 1, 0, 0.5;
+  ReplayBuffer<float> out(3, 1, 10);
+  Pcg64 rng(1);
+  ASSERT_EQ(rollout.run(starts, Policy{}, model, rng, out).transitions, 2u);
+  for (Eigen::Index i = 0; i < 2; ++i) {
+    const double expected = 10.0 * out.next_observation(i)(2) - out.observation(i)(2) + out.action(i)(0);
+    EXPECT_FLOAT_EQ(out.reward(i), static_cast<float>(expected)) << i;
+  }
+  EXPECT_FLOAT_EQ(out.next_observation(1)(2), 2.5f);
+}
+
 TEST(ImaginaryRollout, SampledPredictionsHaveThePredictedSpread) {
   TruePendulumModel model;
   model.variance = 0.04;  // σ = 0.2

@@ -13,13 +13,14 @@
 //     stop the branch (store nothing) if v > max_variance or (reward model) w >
 //       max_variance, or the prediction is not finite (in Scalar)
 //     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
-//     r_t ← Env::reward(x_t, a_t) (known reward)  or r̂ (+ √w ε'' when sampling)
+//     r_t ← Env::reward(x_t, a_t) or Env::transition_reward(x_t, a_t, x_{t+1}) (known
+//           reward)                                or r̂ (+ √w ε'' when sampling)
 //     d_t ← Env::terminal_observation(x_{t+1})     (false without that hook)
 //     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = d_t)}; a terminal branch stops
 //
 // The environment's hooks (envs/environment.hpp) are each optional: without
-// Env::reward the known reward cannot be used (the constructor rejects known_reward =
-// true) and the reward model scores every transition; without Env::project_observation
+// Env::reward or Env::transition_reward the known reward cannot be used (the constructor
+// rejects known_reward = true) and the reward model scores every transition; without Env::project_observation
 // predictions are stored as predicted; without Env::terminal_observation imagined
 // transitions are never terminal (Pendulum never terminates). A termination the
 // observation does not show (the lander's crash) is not imagined: that would need a
@@ -44,6 +45,7 @@
 #include <limits>
 
 #include "pggpm/core/assert.hpp"
+#include "pggpm/core/fp.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/rl/model/concepts.hpp"
@@ -111,12 +113,12 @@ class ImaginaryRollout {
   using Index = Eigen::Index;
 
   /// config.validate() and what this environment allows: the known reward needs
-  /// Env::reward.
+  /// Env::reward or Env::transition_reward.
   static void check_config(const ImaginaryRolloutConfig& config) {
     config.validate();
-    PGGPM_ENSURE(envs::has_known_reward_v<Env> || !config.known_reward,
+    PGGPM_ENSURE(envs::has_known_reward_v<Env> || envs::has_transition_reward_v<Env> || !config.known_reward,
                  "ImaginaryRolloutConfig.known_reward is true, but this environment has no known reward "
-                 "(Env::reward(obs, action)): set known_reward false to use the learned reward model");
+                 "(Env::reward or Env::transition_reward): set known_reward false to use the learned reward model");
   }
 
   /// Buffers for up to `max_branches` start states per run().
@@ -223,6 +225,20 @@ class ImaginaryRollout {
         if constexpr (envs::has_observation_projection_v<Env>)
           if (config_.project) Env::project_observation(s_next);
         for (Index i = 0; i < S; ++i) s_next[i] = to_scalar(s_next[i]);
+        if constexpr (!envs::has_known_reward_v<Env> && envs::has_transition_reward_v<Env>) {
+          // Scored on exactly the stored values: GCC's vectoriser may drop to_scalar's
+          // rounding (core/fp.hpp), so they are rounded again through fp::opaque.
+          if (!want_reward && s_next.allFinite()) {
+            Observation s_stored, next_stored;
+            Action a_stored;
+            for (Index i = 0; i < S; ++i) {
+              s_stored[i] = stored(s[i]);
+              next_stored[i] = stored(s_next[i]);
+            }
+            for (Index i = 0; i < A; ++i) a_stored[i] = stored(a[i]);
+            r = Env::transition_reward(s_stored, a_stored, next_stored);
+          }
+        }
         // A prediction beyond Scalar's range (finite in double) is as unusable as NaN.
         if (!s_next.allFinite() || !std::isfinite(to_scalar(r))) {
           ++stats.stopped_invalid;
@@ -246,6 +262,8 @@ class ImaginaryRollout {
 
  private:
   static double to_scalar(double v) { return static_cast<double>(static_cast<Scalar>(v)); }
+  /// v as the replay buffer stores it, a rounding the compiler cannot drop.
+  static double stored(double v) { return static_cast<double>(fp::opaque(static_cast<Scalar>(v))); }
 
   ImaginaryRolloutConfig config_;
   Index max_branches_;
