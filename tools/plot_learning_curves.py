@@ -52,6 +52,23 @@ def read_rows(paths):
     return rows
 
 
+def percentile(values, q):
+    """numpy.percentile's linear method, except that an infinite neighbour is not multiplied
+    by a zero weight (numpy gives NaN there): apps/common/summary.hpp's percentile()."""
+    v = sorted(values)
+    if not v:
+        return math.nan
+    pos = q / 100 * (len(v) - 1)
+    lo = math.floor(pos)
+    hi = min(lo + 1, len(v) - 1)
+    frac = pos - lo
+    if frac == 0 or v[lo] == v[hi]:
+        return float(v[lo])
+    if math.isinf(v[hi]):
+        return float(v[hi])
+    return float(v[lo] + frac * (v[hi] - v[lo]))
+
+
 def summary(rows, threshold):
     import numpy as np
 
@@ -69,10 +86,9 @@ def summary(rows, threshold):
             evaluated = [r for r in curve if not math.isnan(r["eval_mean"])]
             finals.append(evaluated[-1]["eval_mean"] if evaluated else math.nan)
             per.append({"seed": seed, "episodes_to_threshold": hit["episode"] if hit else None})
-        with np.errstate(invalid="ignore"):
-            q = lambda v: [float(np.percentile(v, p)) for p in (25, 50, 75)]
-            e25, e50, e75 = q(eps)
-            s25, s50, s75 = q(secs)
+        q = lambda v: [percentile(v, p) for p in (25, 50, 75)]
+        e25, e50, e75 = q(eps)
+        s25, s50, s75 = q(secs)
         out["algorithms"].append({
             "algorithm": algo, "seeds": len(eps), "reached": sum(1 for e in eps if e != math.inf),
             "episodes_to_threshold": {"median": e50, "q25": e25, "q75": e75},
