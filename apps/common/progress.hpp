@@ -20,9 +20,9 @@ namespace pggpm::apps {
 
 /// What a run reports after each episode.
 struct ProgressState {
-  std::string run;             ///< e.g. "pggpm/seed 3"
-  std::uint64_t episode = 0;   ///< episodes done
-  std::uint64_t episodes = 0;  ///< episodes planned
+  std::string run;              ///< e.g. "pggpm/seed 3"
+  std::uint64_t episode = 0;    ///< episodes done
+  std::uint64_t episodes = 0;   ///< episodes planned
   std::uint64_t env_steps = 0;  ///< real steps done
   std::uint64_t max_steps = 0;  ///< real steps planned (0: the run is bounded by episodes)
   double train_return = NAN;
@@ -52,8 +52,8 @@ inline std::string format_progress(const ProgressState& p) {
   if (p.max_steps > 0) {
     if (p.env_steps > 0 && p.max_steps >= p.env_steps)
       left = p.elapsed_seconds / static_cast<double>(p.env_steps) * static_cast<double>(p.max_steps - p.env_steps);
-    where = "ep " + std::to_string(p.episode) + " step " + std::to_string(p.env_steps) + "/" +
-            std::to_string(p.max_steps);
+    where =
+        "ep " + std::to_string(p.episode) + " step " + std::to_string(p.env_steps) + "/" + std::to_string(p.max_steps);
   } else {
     if (p.episode > 0 && p.episodes >= p.episode)
       left = p.elapsed_seconds / static_cast<double>(p.episode) * static_cast<double>(p.episodes - p.episode);

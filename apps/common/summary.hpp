@@ -228,8 +228,8 @@ inline std::string fmt(double v, const char* f = "%.1f") {
 inline std::string summary_table(const Summary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-10s %8s %6s %8s  %-22s %-26s %-24s %-22s %s\n", "algorithm", "upd/step",
-                "seeds", "reached", ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(),
+  std::snprintf(line, sizeof(line), "%-10s %8s %6s %8s  %-22s %-26s %-24s %-22s %s\n", "algorithm", "upd/step", "seeds",
+                "reached", ("episodes to " + detail::fmt(s.threshold, "%g") + " [IQR]").c_str(),
                 "real steps to it [IQR]", "wall s to it [IQR]", "final eval mean ± std", "hanging start: final ± std");
   out += line;
   for (const AlgorithmSummary& a : s.algorithms) {

@@ -317,8 +317,8 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
       return result;
     }
     const rl::EpisodeRecord r = loop.run_episode();
-    const double hanging = !std::isnan(r.evaluation.mean) ? hanging_return<Env>(loop.agent())
-                                                          : std::numeric_limits<double>::quiet_NaN();
+    const double hanging =
+        !std::isnan(r.evaluation.mean) ? hanging_return<Env>(loop.agent()) : std::numeric_limits<double>::quiet_NaN();
     const EpisodeRow row = make_row(spec, r, hanging, elapsed());
     out.append(pggpm::apps::format_row(row));
     result.rows.push_back(row);
@@ -345,8 +345,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
 }
 
 /// Per-seed detail and PGGPM's ratios to both DDPG rows under the summary table.
-std::string summary_details(const pggpm::apps::Summary& summary, const std::string& agent,
-                            const std::string& matched) {
+std::string summary_details(const pggpm::apps::Summary& summary, const std::string& agent, const std::string& matched) {
   std::string out;
   for (const auto& a : summary.algorithms) {
     std::string eps, secs;
@@ -512,7 +511,8 @@ struct Invocation {
 /// else the pendulum. (Settings' defaults depend on it, so it is known before binding;
 /// an unreadable config file is reported later by the binder.)
 std::string requested_env(int argc, char** argv) {
-  if (const auto env = pggpm::apps::find_config_path(argc, argv, "--env", "a value: pendulum or lunar_lander")) return *env;
+  if (const auto env = pggpm::apps::find_config_path(argc, argv, "--env", "a value: pendulum or lunar_lander"))
+    return *env;
   if (const auto path = pggpm::apps::find_config_path(argc, argv)) {
     try {
       const nlohmann::json j = nlohmann::json::parse(pggpm::io::read_file(*path, std::size_t{1} << 20));
@@ -646,10 +646,11 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   ::sigaction(SIGINT, &sa, nullptr);
 
   pggpm::apps::ProgressPrinter progress(stderr);
-  const std::string budget = s.steps > 0 ? std::to_string(s.steps) + " steps" : std::to_string(s.episodes) + " episodes";
-  progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs on " + s.env + " (" + s.algo +
-                   ", seeds " + pggpm::apps::detail::excerpt(s.seeds) + ", " + budget + ") on " +
-                   std::to_string(jobs) + " threads -> " + out);
+  const std::string budget =
+      s.steps > 0 ? std::to_string(s.steps) + " steps" : std::to_string(s.episodes) + " episodes";
+  progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs on " + s.env + " (" + s.algo + ", seeds " +
+                   pggpm::apps::detail::excerpt(s.seeds) + ", " + budget + ") on " + std::to_string(jobs) +
+                   " threads -> " + out);
   const RunContext context{s, dir, checkpoint_every, resume, progress};
   const auto t0 = std::chrono::steady_clock::now();
   const auto results = pggpm::apps::run_jobs<RunResult>(runs.size(), jobs, [&](std::size_t i) {
@@ -705,24 +706,25 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
                   {"pggpm_over_" + matched_label,
                    pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
   pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
-  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(), summary_details(summary, agent, matched_label).c_str());
+  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(),
+              summary_details(summary, agent, matched_label).c_str());
   std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
 
   const std::string source = PGGPM_SOURCE_DIR;
   const std::string script = source + "/tools/plot_learning_curves.py", python = source + "/.venv/bin/python";
   std::vector<std::string> plot_args = {python,
-                                              script,
-                                              out + "/episodes.csv",
-                                              "--out",
-                                              out + "/learning_curves",
-                                              "--threshold",
-                                              pggpm::apps::format_number(s.threshold)};
+                                        script,
+                                        out + "/episodes.csv",
+                                        "--out",
+                                        out + "/learning_curves",
+                                        "--threshold",
+                                        pggpm::apps::format_number(s.threshold)};
   if (s.env == "lunar_lander") {
     // Episodes of different lengths: real steps on the x axis, one point per evaluation.
     const std::int64_t bin = s.loop.training.eval_interval_steps > 0 ? s.loop.training.eval_interval_steps : 10000;
-    for (const std::string& a : {std::string("--x"), std::string("steps"), std::string("--bin"), std::to_string(bin),
-                                 std::string("--title"),
-                                 std::string("LunarLanderContinuous-v3: evaluation return, median and IQR over seeds")})
+    for (const std::string& a :
+         {std::string("--x"), std::string("steps"), std::string("--bin"), std::to_string(bin), std::string("--title"),
+          std::string("LunarLanderContinuous-v3: evaluation return, median and IQR over seeds")})
       plot_args.push_back(a);
   }
   if (plot) {

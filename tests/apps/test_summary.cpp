@@ -36,7 +36,7 @@ TEST(Percentile, MatchesNumpyLinear) {
 TEST(Summary, StepsToThresholdAndTheLastEvaluatedRowIsFinal) {
   // Evaluations every other episode (NaN between them), as with eval_interval_steps.
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<EpisodeRow> rows = curve("td3", 0, {nan, -50, nan, 210, nan});  // reaches at 4 (800 steps)
+  std::vector<EpisodeRow> rows = curve("td3", 0, {nan, -50, nan, 210, nan});        // reaches at 4 (800 steps)
   const std::vector<EpisodeRow> more = curve("td3", 1, {nan, 250, nan, 180, nan});  // at 2 (400 steps)
   rows.insert(rows.end(), more.begin(), more.end());
   const Summary s = summarize(rows, 200);

@@ -138,8 +138,8 @@ struct has_terminal_observation : std::false_type {};
 template <class E>
 struct has_terminal_observation<
     E, std::void_t<decltype(E::terminal_observation(std::declval<const typename E::Observation&>()))>>
-    : std::bool_constant<std::is_same_v<
-          decltype(E::terminal_observation(std::declval<const typename E::Observation&>())), bool>> {};
+    : std::bool_constant<
+          std::is_same_v<decltype(E::terminal_observation(std::declval<const typename E::Observation&>())), bool>> {};
 
 }  // namespace detail
 

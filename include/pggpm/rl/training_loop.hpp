@@ -101,10 +101,10 @@ struct TrainingConfig {
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
   double noise_sigma = 0.1;
-  double ou_theta = 0.15;                                 ///< DDPG paper.
-  double ou_dt = 1e-2;                                    ///< OpenAI baselines / SB3.
-  std::int64_t replay_capacity = 200000;                  ///< rl-zoo Pendulum.
-  int eval_episodes = 20;                                 ///< fixed evaluation starts per evaluation.
+  double ou_theta = 0.15;                 ///< DDPG paper.
+  double ou_dt = 1e-2;                    ///< OpenAI baselines / SB3.
+  std::int64_t replay_capacity = 200000;  ///< rl-zoo Pendulum.
+  int eval_episodes = 20;                 ///< fixed evaluation starts per evaluation.
   /// 0: evaluate after every episode. N > 0: after an episode only when the real steps
   /// passed a multiple of N during it (rl-zoo evaluates every N steps; a 1000-step
   /// environment trained for 3·10⁵ steps has hundreds of episodes). The other episodes'
