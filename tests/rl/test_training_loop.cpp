@@ -238,6 +238,31 @@ TEST(TrainingLoop, HorizonScheduleGrowsWithTheFits) {
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
 }
 
+// Value expansion (rl/model/value_expansion.hpp) changes the critic's targets once a
+// model exists, and only then; it keeps no state of its own, so a run still resumes bit
+// for bit.
+TEST(TrainingLoop, ValueExpansionStartsWithTheModelAndResumesBitIdentical) {
+  LoopConfig plain = pggpm_config();
+  plain.augmentation.model_buffer_size = 200;  // the first fit ends episode 1
+  LoopConfig expanded = plain;
+  expanded.augmentation.value_expansion.horizon = 2;
+  Loop a(envs::Pendulum(), envs::Pendulum(), plain, 12), b(envs::Pendulum(), envs::Pendulum(), expanded, 12);
+  a.run_episode();
+  b.run_episode();
+  ASSERT_TRUE(b.augmentation()->expands_targets());
+  EXPECT_EQ(a.save(), b.save());  // learning began at step 51, before the model: no expansion yet
+  const EpisodeRecord ra = a.run_episode(), rb = b.run_episode();
+  EXPECT_EQ(ra.updates, rb.updates);
+  EXPECT_NE(ra.evaluation.returns, rb.evaluation.returns);  // the targets differed
+  const std::string checkpoint = b.save();
+  Loop c(envs::Pendulum(), envs::Pendulum(), expanded, 12);
+  c.load(checkpoint);
+  EXPECT_EQ(c.run_episode().evaluation.returns, b.run_episode().evaluation.returns);
+  EXPECT_EQ(c.save(), b.save());
+  expanded.augmentation.value_expansion.horizon = 101;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), expanded, 12), Error);
+}
+
 TEST(TrainingLoop, PGGPMSameSeedSameRunAndResumeIsBitIdentical) {
   for (ModelFitMode mode : {ModelFitMode::kIncremental, ModelFitMode::kRebuild}) {
     LoopConfig c = pggpm_config();

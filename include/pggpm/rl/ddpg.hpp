@@ -309,39 +309,53 @@ class DDPG {
     actions = (action_scale_.asDiagonal() * out).colwise() + action_center_;
   }
 
+  /// π'(s), the target actor, for a batch of observations (S×n) into actions (A×n), in
+  /// the environment's units (value expansion rolls the model out with it).
+  void target_act_batch(const Eigen::Ref<const Matrix>& observations, Eigen::Ref<Matrix> actions) {
+    PGGPM_ENSURE(actions.rows() == action_dim_ && actions.cols() == observations.cols(),
+                 "DDPG::target_act_batch: actions are %lldx%lld, expected %lldx%lld",
+                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
+                 static_cast<long long>(action_dim_), static_cast<long long>(observations.cols()));
+    const auto out = target_actor_.forward(observations);
+    actions = (action_scale_.asDiagonal() * out).colwise() + action_center_;
+  }
+
   /// One DDPG step on `batch` (any size 1..batch_size): critic step (both critics with
   /// twin_critics), then, when actor_update_due(), actor step and soft target updates.
   /// Runs with denormals flushed to zero (nn/denormals.hpp), restored on return.
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch) {
     const nn::ScopedFlushDenormals flush;
-    DDPGUpdateStats stats;
-    stats.critic_loss = critic_loss_and_gradient(batch);
-    critic_optimizer_.step(critic_.parameters(), critic_.gradient());
-    if (critic2_) critic2_optimizer_->step(critic2_->parameters(), critic2_->gradient());
-    stats.actor_updated = actor_update_due();
-    if (stats.actor_updated) {
-      stats.actor_loss = actor_loss_and_gradient(batch.observations);
-      actor_optimizer_.step(actor_.parameters(), actor_.gradient());
-      soft_update_targets();
-    } else {
-      stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
-    }
-    ++updates_;
-    check_finite(stats);
-    return stats;
+    const Index n = check_batch(batch);
+    auto y = targets_.leftCols(n);
+    compute_targets(batch, y);
+    return update_toward(batch, y);
   }
 
-  /// y = r + γ(1 − d) Q'(s', π'(s')) into `targets` (1×n); with twin_critics the minimum
-  /// of Q1' and Q2'; with target_policy_noise > 0 at the smoothed target action ã, which
-  /// draws A×n normals from the smoothing generator (column by column: sample j's A
-  /// entries, then sample j+1's).
-  void compute_targets(const ReplayBatch<Scalar>& batch, Eigen::Ref<Row> targets) {
+  /// The same step toward the caller's critic targets y (1×n), e.g. value-expanded ones
+  /// (rl/model/value_expansion.hpp); update(batch) is this with compute_targets(batch).
+  DDPGUpdateStats update(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& targets) {
     const Index n = check_batch(batch);
-    PGGPM_ENSURE(targets.size() == n, "DDPG::compute_targets: targets has %lld entries, batch %lld",
+    PGGPM_ENSURE(targets.size() == n, "DDPG::update: %lld targets for a batch of %lld",
                  static_cast<long long>(targets.size()), static_cast<long long>(n));
+    PGGPM_ENSURE(targets.allFinite(), "DDPG::update: the critic targets contain NaN or infinity");
+    return update_toward(batch, targets);
+  }
+
+  /// The bootstrap value V'(s) = Q'(s, π'(s)) of observations (S×n) into `values` (1×n):
+  /// with twin_critics min(Q1', Q2'), with target_policy_noise > 0 at the smoothed target
+  /// action ã, which draws A×n normals from the smoothing generator (column by column:
+  /// sample j's A entries, then sample j+1's).
+  void target_value(const Eigen::Ref<const Matrix>& observations, Eigen::Ref<Row> values) {
+    const Index n = observations.cols();
+    PGGPM_ENSURE(observations.rows() == observation_dim_ && n >= 1 && n <= config_.batch_size && values.size() == n,
+                 "DDPG::target_value: observations are %lldx%lld and values %lld, expected %lld rows, 1..%d "
+                 "columns and one value each",
+                 static_cast<long long>(observations.rows()), static_cast<long long>(n),
+                 static_cast<long long>(values.size()), static_cast<long long>(observation_dim_), config_.batch_size);
+    const nn::ScopedFlushDenormals flush;
     auto input = critic_input_.leftCols(n);
-    const auto next_action = target_actor_.forward(batch.next_observations);
-    input.topRows(observation_dim_) = batch.next_observations;
+    const auto next_action = target_actor_.forward(observations);
+    input.topRows(observation_dim_) = observations;
     if (smoothing_rng_) {
       // ã = clip(t + clip(σ̃ z, −c, c), −1, 1), z ~ N(0, 1), in the actor's tanh units.
       const double sigma = config_.target_policy_noise, c = config_.target_noise_clip;
@@ -356,14 +370,22 @@ class DDPG {
       set_critic_actions_from_tanh(next_action, input);
     }
     const auto q_next = target_critic_.forward(input);
-    const Scalar gamma = static_cast<Scalar>(config_.gamma);
     if (target_critic2_) {
       const auto q2_next = target_critic2_->forward(input);
-      targets = batch.rewards.array() +
-                gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array().min(q2_next.row(0).array());
+      values = q_next.row(0).array().min(q2_next.row(0).array());
     } else {
-      targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * q_next.row(0).array();
+      values = q_next.row(0);
     }
+  }
+
+  /// y = r + γ(1 − d) V'(s') into `targets` (1×n), V' as target_value().
+  void compute_targets(const ReplayBatch<Scalar>& batch, Eigen::Ref<Row> targets) {
+    const Index n = check_batch(batch);
+    PGGPM_ENSURE(targets.size() == n, "DDPG::compute_targets: targets has %lld entries, batch %lld",
+                 static_cast<long long>(targets.size()), static_cast<long long>(n));
+    target_value(batch.next_observations, targets);
+    const Scalar gamma = static_cast<Scalar>(config_.gamma);
+    targets = batch.rewards.array() + gamma * (Scalar(1) - batch.terminated.array()) * targets.array();
   }
 
   /// Critic loss L_Q of `batch` against the target networks; leaves ∂L_Q/∂θ_Q in
@@ -373,6 +395,12 @@ class DDPG {
     const Index n = check_batch(batch);
     auto y = targets_.leftCols(n);
     compute_targets(batch, y);
+    return critic_loss_and_gradient(batch, y);
+  }
+
+  /// The same against the caller's targets y (1×n).
+  double critic_loss_and_gradient(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& y) {
+    const Index n = check_batch(batch);
     auto input = critic_input_.leftCols(n);
     input.topRows(observation_dim_) = batch.observations;
     if (config_.normalized_critic_actions)
@@ -572,6 +600,26 @@ class DDPG {
   }
 
  private:
+  /// update()'s step toward the critic targets y.
+  DDPGUpdateStats update_toward(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& y) {
+    const nn::ScopedFlushDenormals flush;
+    DDPGUpdateStats stats;
+    stats.critic_loss = critic_loss_and_gradient(batch, y);
+    critic_optimizer_.step(critic_.parameters(), critic_.gradient());
+    if (critic2_) critic2_optimizer_->step(critic2_->parameters(), critic2_->gradient());
+    stats.actor_updated = actor_update_due();
+    if (stats.actor_updated) {
+      stats.actor_loss = actor_loss_and_gradient(batch.observations);
+      actor_optimizer_.step(actor_.parameters(), actor_.gradient());
+      soft_update_targets();
+    } else {
+      stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    }
+    ++updates_;
+    check_finite(stats);
+    return stats;
+  }
+
   Index check_batch(const ReplayBatch<Scalar>& batch) const {
     const Index n = batch.size();
     PGGPM_ENSURE(n >= 1 && n <= config_.batch_size, "DDPG: batch of %lld, the agent takes 1..%d",

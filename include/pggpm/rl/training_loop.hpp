@@ -23,6 +23,8 @@
 //   17–22     if steps ≥ warmup_steps: U times             U = model_updates_per_step
 //               minibatch ← R and R_gp (fraction f)          once M ≠ ∅, else
 //               agent.update(minibatch)                      updates_per_step
+//               (value expansion on, M ≠ ∅: toward the targets expanded through M,
+//               rl/model/value_expansion.hpp)
 //             s ← s'
 //   23–26   if |B| ≥ model_buffer_size: M ← fit(B), B ← ∅  (rebuild or incremental)
 //           planning: P agent updates on minibatches      P = model_planning_updates once
@@ -403,6 +405,7 @@ class TrainingLoop {
         agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
         replay_(S, A, config.training.replay_capacity),                                         // line 3
         batch_(S, A, config.agent.batch_size),
+        targets_(config.agent.batch_size),
         gaussian_(noise_scale(train_env_, config.training.noise_sigma)),
         ou_(noise_scale(train_env_, config.training.noise_sigma), config.training.ou_theta, config.training.ou_dt),
         actor_(agent_) {
@@ -410,7 +413,8 @@ class TrainingLoop {
     high_ = train_env_.action_high();
     if (config.algorithm == Algorithm::kPGGPM) {  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
       PGGPM_ENSURE(model.has_value(), "TrainingLoop: PGGPM needs a model");
-      augmentation_.emplace(config.augmentation, std::move(*model), low_, high_, Pcg64(SeedSequence(seed, {4})));
+      augmentation_.emplace(config.augmentation, std::move(*model), low_, high_, Pcg64(SeedSequence(seed, {4})),
+                            config.agent.batch_size);
     }
   }
 
@@ -449,7 +453,14 @@ class TrainingLoop {
   /// Algorithm 2 lines 17–22: one minibatch, one agent update.
   void update_agent(UpdateLosses& losses) {
     sample_minibatch(batch_);
-    const DDPGUpdateStats stats = agent_.update(batch_);
+    DDPGUpdateStats stats;
+    if (augmentation_ && augmentation_->expands_targets()) {  // value expansion
+      auto y = targets_.leftCols(batch_.size());
+      augmentation_->expand_targets(agent_, batch_, y);
+      stats = agent_.update(batch_, y);
+    } else {
+      stats = agent_.update(batch_);
+    }
     losses.critic += stats.critic_loss;
     if (stats.actor_updated) {
       losses.actor += stats.actor_loss;
@@ -501,6 +512,7 @@ class TrainingLoop {
   Agent agent_;
   ReplayBuffer<Scalar> replay_;
   ReplayBatch<Scalar> batch_;
+  Eigen::Matrix<Scalar, 1, Eigen::Dynamic> targets_;  ///< value-expanded critic targets
   GaussianNoise gaussian_;
   OrnsteinUhlenbeckNoise ou_;
   DDPGActor<Scalar> actor_;

@@ -55,6 +55,22 @@ TEST(RLModelNoMalloc, RolloutAugmentationStepAndFit) {
     }
     acc.on_episode_end();
   }
+  // Value-expanded targets, with the variance gate and weights on (the buffers are the
+  // component's, sized at construction).
+  c.value_expansion.horizon = 3;
+  c.value_expansion.max_variance = 1.0;
+  c.value_expansion.prior_variance = 2.0;
+  ModelAugmentation<Pendulum, test::TruePendulumModel> vexp(c, test::TruePendulumModel{}, low, high, Pcg64(4),
+                                                            dc.batch_size);
+  vexp.model().add(Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(1), 0, Eigen::VectorXd::Zero(3));
+  Eigen::RowVectorXf y(16);
+  {
+    test::NoMallocScope guard;
+    acc.sample_minibatch(real, rng, batch);
+    vexp.expand_targets(agent, batch, y);
+    agent.update(batch, y);
+  }
+  EXPECT_TRUE(y.allFinite());
   EXPECT_EQ(acc.stats().fits, 2u);
   EXPECT_GT(imagined, 0u);
   EXPECT_EQ(imagined, acc.stats().imaginary_samples);

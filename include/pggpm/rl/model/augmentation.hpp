@@ -31,6 +31,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -42,6 +43,7 @@
 #include "pggpm/io/rng_record.hpp"
 #include "pggpm/rl/model/concepts.hpp"
 #include "pggpm/rl/model/imaginary_rollout.hpp"
+#include "pggpm/rl/model/value_expansion.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
@@ -74,6 +76,9 @@ struct ModelAugmentationConfig {
   std::int64_t imaginary_capacity = 100000;
   /// k, sampling, known reward, variance bound, projection and rollout noise.
   ImaginaryRolloutConfig rollout;
+  /// The critic's targets expanded through the model (value_expansion.hpp); its reward
+  /// and projection are the rollouts' (known_reward, project). horizon 0: off.
+  ValueExpansionConfig value_expansion;
 
   void validate() const {
     PGGPM_ENSURE(model_buffer_size >= 1 && model_buffer_size <= 10000000,
@@ -88,6 +93,7 @@ struct ModelAugmentationConfig {
     PGGPM_ENSURE(imaginary_capacity >= 1, "ModelAugmentationConfig.imaginary_capacity must be >= 1 (got %lld)",
                  static_cast<long long>(imaginary_capacity));
     rollout.validate();
+    value_expansion.validate();
   }
 };
 
@@ -114,9 +120,10 @@ class ModelAugmentation {
   static_assert(is_fittable_model_v<Model>, "Model must be a fittable model (rl/model/concepts.hpp)");
 
   /// `model` is moved in (its initial state is the empty model M = ∅ unless it already
-  /// holds samples); `rng` is this component's stream.
+  /// holds samples); `rng` is this component's stream; `agent_batch` is the largest
+  /// minibatch expand_targets() is given (needed only with value expansion on).
   ModelAugmentation(const ModelAugmentationConfig& config, Model model, const Eigen::VectorXd& action_low,
-                    const Eigen::VectorXd& action_high, Pcg64 rng)
+                    const Eigen::VectorXd& action_high, Pcg64 rng, Index agent_batch = 0)
       : config_((config.validate(), config)),
         model_(std::move(model)),
         rollout_(config.rollout, action_low, action_high, config.rollout_batch),
@@ -129,7 +136,13 @@ class ModelAugmentation {
         predicted_reward_(buffer_capacity(config)),
         held_obs_(S, buffer_capacity(config)),
         held_act_(A, buffer_capacity(config)),
-        order_(static_cast<std::size_t>(buffer_capacity(config))) {}
+        order_(static_cast<std::size_t>(buffer_capacity(config))) {
+    if (config.value_expansion.enabled()) {
+      PGGPM_ENSURE(agent_batch >= 1, "ModelAugmentation: value expansion needs the agent's batch size");
+      expansion_.emplace(config.value_expansion, !config.rollout.known_reward, config.rollout.project, action_low,
+                         action_high, agent_batch, config.rollout_batch);
+    }
+  }
 
   const ModelAugmentationConfig& config() const { return config_; }
   const Model& model() const { return model_; }
@@ -186,6 +199,19 @@ class ModelAugmentation {
     stats_.stopped_variance += r.stopped_variance;
     stats_.stopped_invalid += r.stopped_invalid;
     return r.transitions;
+  }
+
+  /// Whether the critic's targets are expanded through the model now (value expansion on
+  /// and a model fitted).
+  bool expands_targets() const { return expansion_.has_value() && !model_.empty(); }
+
+  /// The value-expanded critic targets of `batch` into `targets` (1×n), using `agent`'s
+  /// target actor and target value (value_expansion.hpp). Needs expands_targets().
+  template <class Agent>
+  ValueExpansionStats expand_targets(Agent& agent, const ReplayBatch<Scalar>& batch,
+                                     Eigen::Ref<Eigen::Matrix<Scalar, 1, Eigen::Dynamic>> targets) {
+    PGGPM_ENSURE(expands_targets(), "ModelAugmentation::expand_targets: value expansion is off or there is no model");
+    return expansion_->targets(agent, model_, batch, targets);
   }
 
   /// k of the next rollout batch: rollout.horizon, or with a schedule (max_horizon >
@@ -358,6 +384,7 @@ class ModelAugmentation {
   std::vector<Index> order_;
   Index steps_since_rollout_ = 0;
   ModelAugmentationStats stats_;
+  std::optional<ValueExpansion<Env, Scalar>> expansion_;
 };
 
 }  // namespace pggpm::rl

@@ -27,8 +27,10 @@
 // termination model, which the paper does not have.
 //
 // Precision. The replay buffer stores `Scalar` (float by default). Actions and predicted
-// observations are rounded to Scalar before they are used, so the stored transition is
-// exactly the one that was simulated and the next step starts from exactly the stored s'.
+// observations are rounded to Scalar before they are used (through fp::opaque, which the
+// compiler cannot drop), so the stored transition is exactly the one that was simulated
+// and the next step starts from exactly the stored s'. The step after the prediction is
+// imagine_step (imagined_step.hpp), shared with value expansion.
 //
 // The model is a rollout model (concepts.hpp).
 //
@@ -45,10 +47,10 @@
 #include <limits>
 
 #include "pggpm/core/assert.hpp"
-#include "pggpm/core/fp.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/environment.hpp"
 #include "pggpm/rl/model/concepts.hpp"
+#include "pggpm/rl/model/imagined_step.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
@@ -178,6 +180,12 @@ class ImaginaryRollout {
       for (Index i = 0; i < S; ++i) x_(i, j) = to_scalar(starts(i, j));
     const bool want_variance = config_.sample_predictions || std::isfinite(config_.max_variance);
     const bool want_reward = !config_.known_reward;
+    ImaginedStepRule rule;
+    rule.learned_reward = want_reward;
+    rule.gate = std::isfinite(config_.max_variance);
+    rule.max_variance = config_.max_variance;
+    rule.project = config_.project;
+    rule.sampler = config_.sample_predictions ? &rng : nullptr;
     for (int t = 0; t < horizon && alive > 0; ++t) {
       // Act: π(x) + noise, clipped, rounded to the stored precision.
       actor(x_.leftCols(alive), a_.leftCols(alive));
@@ -191,68 +199,30 @@ class ImaginaryRollout {
       model.predict(x_.leftCols(alive), a_.leftCols(alive), next_.leftCols(alive),
                     next_var_.leftCols(want_variance ? alive : 0), reward_.leftCols(want_reward ? alive : 0),
                     reward_var_.leftCols(want_reward && want_variance ? alive : 0));
-      // Finish each branch's transition, store it, and compact the surviving branches.
+      // Finish each branch's transition (imagined_step.hpp), store it, and compact the
+      // surviving branches.
       Index kept = 0;
       for (Index j = 0; j < alive; ++j) {
-        if (want_variance) {
-          const bool too_uncertain =
-              next_var_[j] > config_.max_variance || (want_reward && reward_var_[j] > config_.max_variance);
-          if (too_uncertain) {
-            ++stats.stopped_variance;
-            continue;
-          }
+        const ImaginedStatus status =
+            imagine_step<Env, Scalar>(rule, x_.col(j), a_.col(j), next_.col(j), want_variance ? next_var_[j] : 0.0,
+                                      want_reward ? reward_[j] : 0.0,
+                                      want_reward && want_variance ? reward_var_[j] : 0.0, step_);
+        if (status == ImaginedStatus::kTooUncertain) {
+          ++stats.stopped_variance;
+          continue;
         }
-        Observation s, s_next;
-        Action a;
-        for (Index i = 0; i < S; ++i) {
-          s[i] = x_(i, j);
-          double m = next_(i, j);
-          if (config_.sample_predictions) m += std::sqrt(std::max(next_var_[j], 0.0)) * rng.normal();
-          s_next[i] = m;
-        }
-        for (Index i = 0; i < A; ++i) a[i] = a_(i, j);
-        double r = 0;
-        if (want_reward) {
-          r = reward_[j];
-          if (config_.sample_predictions) r += std::sqrt(std::max(reward_var_[j], 0.0)) * rng.normal();
-        } else {
-          if constexpr (envs::has_known_reward_v<Env>) r = Env::reward(s, a);
-        }
-        if (!s_next.allFinite() || !std::isfinite(r)) {
+        if (status == ImaginedStatus::kInvalid) {
           ++stats.stopped_invalid;
           continue;
         }
-        if constexpr (envs::has_observation_projection_v<Env>)
-          if (config_.project) Env::project_observation(s_next);
-        for (Index i = 0; i < S; ++i) s_next[i] = to_scalar(s_next[i]);
-        if constexpr (!envs::has_known_reward_v<Env> && envs::has_transition_reward_v<Env>) {
-          // Scored on exactly the stored values: GCC's vectoriser may drop to_scalar's
-          // rounding (core/fp.hpp), so they are rounded again through fp::opaque.
-          if (!want_reward && s_next.allFinite()) {
-            Observation s_stored, next_stored;
-            Action a_stored;
-            for (Index i = 0; i < S; ++i) {
-              s_stored[i] = stored(s[i]);
-              next_stored[i] = stored(s_next[i]);
-            }
-            for (Index i = 0; i < A; ++i) a_stored[i] = stored(a[i]);
-            r = Env::transition_reward(s_stored, a_stored, next_stored);
-          }
-        }
-        // A prediction beyond Scalar's range (finite in double) is as unusable as NaN.
-        if (!s_next.allFinite() || !std::isfinite(to_scalar(r))) {
-          ++stats.stopped_invalid;
-          continue;
-        }
-        bool terminal = false;
-        if constexpr (envs::has_terminal_observation_v<Env>) terminal = Env::terminal_observation(s_next);
-        out.add(s, a, r, s_next, terminal);
+        const bool terminal = status == ImaginedStatus::kTerminal;
+        out.add(step_.s, step_.a, step_.reward, step_.s_next, terminal);
         ++stats.transitions;
         if (terminal) {
           ++stats.terminated;
           continue;
         }
-        for (Index i = 0; i < S; ++i) x_(i, kept) = s_next[i];
+        for (Index i = 0; i < S; ++i) x_(i, kept) = step_.s_next[i];
         ++kept;
       }
       alive = kept;
@@ -261,15 +231,15 @@ class ImaginaryRollout {
   }
 
  private:
-  static double to_scalar(double v) { return static_cast<double>(static_cast<Scalar>(v)); }
-  /// v as the replay buffer stores it, a rounding the compiler cannot drop.
-  static double stored(double v) { return static_cast<double>(fp::opaque(static_cast<Scalar>(v))); }
+  /// v as the replay buffer stores it, a rounding the compiler cannot drop (core/fp.hpp).
+  static double to_scalar(double v) { return stored_value<Scalar>(v); }
 
   ImaginaryRolloutConfig config_;
   Index max_branches_;
   Eigen::VectorXd low_, high_, sigma_;
   Eigen::MatrixXd x_, a_, next_;
   Eigen::RowVectorXd next_var_, reward_, reward_var_;
+  ImaginedTransition<Env> step_;
 };
 
 }  // namespace pggpm::rl
