@@ -205,12 +205,17 @@ TEST(TrainingLoop, PlanningUpdatesRunBetweenEpisodes) {
   Loop again(envs::Pendulum(), envs::Pendulum(), c, 8);
   again.run_episode();
   EXPECT_EQ(again.run_episode().evaluation.returns, r2.evaluation.returns);
-  // Plain DDPG: planning_updates on R; none before learning has started.
+  // Plain DDPG: planning_updates on R; none before the warm-up is over, and right after
+  // a warm-up that ends with the episode.
   c.algorithm = Algorithm::kDDPG;
-  c.training.warmup_steps = 200;
+  c.training.warmup_steps = 201;
   Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 8);
   EXPECT_EQ(ddpg.run_episode().updates, 0u);
-  EXPECT_EQ(ddpg.run_episode().updates, 200u + 7u);
+  EXPECT_EQ(ddpg.run_episode().updates, 199u + 7u);
+  c.training.warmup_steps = 200;
+  Loop ddpg200(envs::Pendulum(), envs::Pendulum(), c, 8);
+  EXPECT_EQ(ddpg200.run_episode().updates, 7u);
+  EXPECT_EQ(ddpg200.run_episode().updates, 7u + 200u + 7u);
   c.training.planning_updates = -1;
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
 }

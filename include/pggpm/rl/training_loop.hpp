@@ -27,8 +27,9 @@
 //               rl/model/value_expansion.hpp)
 //             s ← s'
 //   23–26   if |B| ≥ model_buffer_size: M ← fit(B), B ← ∅  (rebuild or incremental)
-//           planning: P agent updates on minibatches      P = model_planning_updates once
-//             as in 17–22, with fresh rollouts (M ≠ ∅)      M ≠ ∅, else planning_updates
+//           planning (once the warm-up is over):          P = model_planning_updates once
+//             P agent updates on minibatches as in 17–22,   M ≠ ∅, else planning_updates
+//             with fresh rollouts (M ≠ ∅)
 //           evaluate the deterministic policy on the fixed evaluation starts
 //
 // Evaluation starts are reset(eval_seed_base + i), i < eval_episodes; training resets use
@@ -469,10 +470,13 @@ class TrainingLoop {
     ++losses.updates;
   }
 
-  /// Planning between episodes (TrainingConfig::planning_updates): with a model, a fresh
-  /// rollout batch before every rollout_interval × model_updates_per_step updates.
+  /// Planning between episodes (TrainingConfig::planning_updates), once the warm-up is
+  /// over (so also right after a warm-up that ends with the episode, when the first model
+  /// has just been fitted: the policy improves before the next real episode); with a
+  /// model, a fresh rollout batch before every rollout_interval × model_updates_per_step
+  /// updates.
   void plan(UpdateLosses& losses) {
-    if (!learning()) return;
+    if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) return;
     const bool model = has_model();
     const int updates = model ? config_.model_planning_updates : config_.planning_updates;
     const std::int64_t every = std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
