@@ -34,8 +34,12 @@ inline gp::TransitionRewardGPConfig default_model_config() {
 ///   * actor weight decay 1e-3 (default 0): keeps the tanh output out of saturation,
 ///     where the actor's gradient vanishes and it stays pinned at full torque;
 ///   * branches from s' (start_from_next): one step beyond the real data;
-///   * ten-step imagined branches (rollout.horizon 10; default 1): the model's states
+///   * twenty-step imagined branches (rollout.horizon 20; default 1): the model's states
 ///     beyond the data are what a replay buffer cannot give;
+///   * 2000 planning updates after each episode (training.model_planning_updates;
+///     default 0), from the end of the warm-up: the first model, fitted on the random
+///     warm-up episode, trains the policy before the second real episode (the matched
+///     DDPG is given the same planning on R);
 ///   * the reward GP's reward (rollout.known_reward false), the paper's full model, with
 ///     ARD length-scales (0.8, 0.8, 3, 3) on [cos θ, sin θ, θ̇, u]: with the paper's
 ///     isotropic 4 some seeds never reach −200 (docs/ablation.md);
@@ -44,7 +48,8 @@ inline LoopConfig pendulum_comparison_config() {
   LoopConfig c;
   c.model = default_model_config();
   c.model.reward.kernel.length_scales = Eigen::Vector4d(0.8, 0.8, 3.0, 3.0);
-  c.augmentation.rollout.horizon = 10;
+  c.augmentation.rollout.horizon = 20;
+  c.training.model_planning_updates = 2000;
   c.augmentation.rollout.known_reward = false;
   c.agent.actor_hidden = {128, 128};
   c.agent.critic_hidden = {128, 128};
