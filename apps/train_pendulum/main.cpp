@@ -107,9 +107,7 @@ struct RunSpec {
 };
 
 /// "td3" when the agent uses any of TD3's three changes (rl/ddpg.hpp), else "ddpg".
-std::string agent_name(const rl::DDPGConfig& a) {
-  return a.twin_critics || a.target_policy_noise > 0 || a.policy_delay > 1 ? "td3" : "ddpg";
-}
+std::string agent_name(const rl::DDPGConfig& a) { return a.td3_options() ? "td3" : "ddpg"; }
 
 /// The run's algorithm label in the CSV, the summary and file names: "pggpm", the agent
 /// ("ddpg" or "td3"), or "<agent>_r<N>" for it given N = model_updates_per_step updates

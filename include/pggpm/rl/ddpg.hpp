@@ -338,6 +338,7 @@ class DDPG {
     PGGPM_ENSURE(targets.size() == n, "DDPG::update: %lld targets for a batch of %lld",
                  static_cast<long long>(targets.size()), static_cast<long long>(n));
     PGGPM_ENSURE(targets.allFinite(), "DDPG::update: the critic targets contain NaN or infinity");
+    const nn::ScopedFlushDenormals flush;
     return update_toward(batch, targets);
   }
 
@@ -600,9 +601,8 @@ class DDPG {
   }
 
  private:
-  /// update()'s step toward the critic targets y.
+  /// update()'s step toward the critic targets y (under the caller's ScopedFlushDenormals).
   DDPGUpdateStats update_toward(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& y) {
-    const nn::ScopedFlushDenormals flush;
     DDPGUpdateStats stats;
     stats.critic_loss = critic_loss_and_gradient(batch, y);
     critic_optimizer_.step(critic_.parameters(), critic_.gradient());

@@ -76,7 +76,7 @@ TEST(ValueExpansion, TargetIsTheMeanOverHorizonsOfImaginedReturnsPlusBootstrap) 
   test::TruePendulumModel model;
   Eigen::RowVectorXd y(8);
   const ValueExpansionStats stats = expansion.targets(agent, model, batch, y);
-  EXPECT_EQ(stats.model_steps, 7u * 3u);  // the terminal transition is not expanded
+  EXPECT_EQ(stats.transitions, 7u * 3u);  // the terminal transition is not expanded
   EXPECT_EQ(stats.stopped_variance + stats.stopped_invalid + stats.terminated, 0u);
 
   const double g = 0.9;
@@ -116,7 +116,7 @@ TEST(ValueExpansion, WhenEveryBranchStopsTheTargetIsTheAgentsOneStepTarget) {
   model.variance = 1.0;  // above the bound: nothing is imagined
   Eigen::RowVectorXd y(8), expected(8);
   const ValueExpansionStats stats = expansion.targets(agent, model, batch, y);
-  EXPECT_EQ(stats.model_steps, 0u);
+  EXPECT_EQ(stats.transitions, 0u);
   EXPECT_EQ(stats.stopped_variance, 7u);
   agent.compute_targets(batch, expected);
   for (int j = 0; j < 8; ++j) EXPECT_NEAR(y[j], expected[j], 1e-12) << j;
@@ -166,7 +166,7 @@ TEST(ValueExpansion, VarianceGateTruncatesEachBranchAndTheWeightsFollowTheReward
     }
     EXPECT_NEAR(y[j], num / den, 1e-9 * std::max(1.0, std::abs(num / den))) << j;
   }
-  EXPECT_EQ(stats.model_steps, steps);
+  EXPECT_EQ(stats.transitions, steps);
   EXPECT_EQ(stats.stopped_variance, stopped);
   EXPECT_GT(stopped, 0u);
   EXPECT_LT(stopped, 7u);

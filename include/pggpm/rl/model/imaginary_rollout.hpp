@@ -94,13 +94,8 @@ struct ImaginaryRolloutConfig {
   }
 };
 
-/// What one run() did.
-struct RolloutStats {
-  std::uint64_t transitions = 0;       ///< imagined transitions stored
-  std::uint64_t stopped_variance = 0;  ///< branches stopped by the variance bound
-  std::uint64_t stopped_invalid = 0;   ///< branches stopped by a non-finite prediction
-  std::uint64_t terminated = 0;        ///< branches ended by a terminal observation
-};
+/// What one run() did (transitions: those stored in the replay buffer).
+using RolloutStats = ImaginedStats;
 
 /// k-step model rollouts for environment Env (using whichever of Env::reward,
 /// Env::project_observation and Env::terminal_observation it has), storing into a
@@ -207,21 +202,10 @@ class ImaginaryRollout {
             imagine_step<Env, Scalar>(rule, x_.col(j), a_.col(j), next_.col(j), want_variance ? next_var_[j] : 0.0,
                                       want_reward ? reward_[j] : 0.0,
                                       want_reward && want_variance ? reward_var_[j] : 0.0, step_);
-        if (status == ImaginedStatus::kTooUncertain) {
-          ++stats.stopped_variance;
-          continue;
-        }
-        if (status == ImaginedStatus::kInvalid) {
-          ++stats.stopped_invalid;
-          continue;
-        }
+        if (!stats.count(status)) continue;
         const bool terminal = status == ImaginedStatus::kTerminal;
         out.add(step_.s, step_.a, step_.reward, step_.s_next, terminal);
-        ++stats.transitions;
-        if (terminal) {
-          ++stats.terminated;
-          continue;
-        }
+        if (terminal) continue;
         for (Index i = 0; i < S; ++i) x_(i, kept) = step_.s_next[i];
         ++kept;
       }

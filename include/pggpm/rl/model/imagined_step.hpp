@@ -38,6 +38,27 @@ enum class ImaginedStatus : std::uint8_t {
   kInvalid,       ///< the prediction was not finite (in Scalar); nothing imagined
 };
 
+/// Counts of imagined steps over many branches (a rollout batch, a value expansion).
+struct ImaginedStats {
+  std::uint64_t transitions = 0;       ///< imagined transitions (stored or terminal)
+  std::uint64_t stopped_variance = 0;  ///< branches stopped by the variance bound
+  std::uint64_t stopped_invalid = 0;   ///< branches stopped by a non-finite prediction
+  std::uint64_t terminated = 0;        ///< branches ended by a terminal observation
+
+  /// Counts one step's outcome; true when it imagined a transition (the branch's
+  /// transition exists; a terminal one ends the branch after it).
+  bool count(ImaginedStatus status) {
+    switch (status) {
+      case ImaginedStatus::kTooUncertain: ++stopped_variance; return false;
+      case ImaginedStatus::kInvalid: ++stopped_invalid; return false;
+      case ImaginedStatus::kTerminal: ++terminated; break;
+      case ImaginedStatus::kStored: break;
+    }
+    ++transitions;
+    return true;
+  }
+};
+
 /// The settings of the step.
 struct ImaginedStepRule {
   bool learned_reward = false;  ///< the model's reward (else the environment's known one)

@@ -63,13 +63,8 @@ struct ValueExpansionConfig {
   }
 };
 
-/// What one targets() call did.
-struct ValueExpansionStats {
-  std::uint64_t model_steps = 0;       ///< imagined steps over all branches
-  std::uint64_t stopped_variance = 0;  ///< branches stopped by the variance bound
-  std::uint64_t stopped_invalid = 0;   ///< branches stopped by a non-finite prediction
-  std::uint64_t terminated = 0;        ///< branches ended by a terminal observation
-};
+/// What one targets() call did (transitions: the imagined steps over all branches).
+using ValueExpansionStats = ImaginedStats;
 
 template <class Env, class Scalar = float>
 class ValueExpansion {
@@ -159,26 +154,16 @@ class ValueExpansion {
       predict(model, alive);
       Index kept = 0;
       for (Index j = 0; j < alive; ++j) {
+        const double w = rule_.learned_reward && want_variance_ ? reward_var_[j] : 0.0;
         const ImaginedStatus status =
             imagine_step<Env, Scalar>(rule_, x_.col(j), a_.col(j), next_.col(j), want_variance_ ? next_var_[j] : 0.0,
-                                      rule_.learned_reward ? reward_[j] : 0.0,
-                                      rule_.learned_reward && want_variance_ ? reward_var_[j] : 0.0, step_);
-        if (status == ImaginedStatus::kTooUncertain) {
-          ++stats.stopped_variance;
-          continue;
-        }
-        if (status == ImaginedStatus::kInvalid) {
-          ++stats.stopped_invalid;
-          continue;
-        }
-        ++stats.model_steps;
+                                      rule_.learned_reward ? reward_[j] : 0.0, w, step_);
+        if (!stats.count(status)) continue;
         const Index k = index_[j];
-        const double w = rule_.learned_reward && want_variance_ ? std::max(reward_var_[j], 0.0) : 0.0;
         g_[k] += discount_[k] * step_.reward;
-        u_[k] += discount_[k] * discount_[k] * w;
+        u_[k] += discount_[k] * discount_[k] * std::max(w, 0.0);
         discount_[k] *= gamma;
         if (status == ImaginedStatus::kTerminal) {
-          ++stats.terminated;
           add_target(k, g_[k]);
           continue;
         }
