@@ -143,6 +143,14 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("planning_updates", t.planning_updates, "agent updates after each episode without a model (DDPG)");
   b.bind("model_planning_updates", t.model_planning_updates,
          "agent updates after each episode once a model exists, with fresh rollouts (PGGPM)");
+  b.bind("planning_until_steps", t.planning_until_steps,
+         "plan only after episodes that end within this many real steps (0: after every episode)");
+  b.bind("learning_rate_decay_start_updates", t.learning_rate_decay_start_updates,
+         "agent updates after which the linear learning-rate decay starts");
+  b.bind("learning_rate_decay_end_updates", t.learning_rate_decay_end_updates,
+         "agent updates at which the learning rates reach final_learning_rate_fraction");
+  b.bind("final_learning_rate_fraction", t.final_learning_rate_fraction,
+         "learning rates at the end of the decay, as a fraction of the configured ones (1: no decay)");
   b.bind_enum("noise", t.noise,
               {{"gaussian", rl::NoiseType::kGaussian},
                {"ou", rl::NoiseType::kOrnsteinUhlenbeck},

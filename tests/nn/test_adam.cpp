@@ -60,6 +60,34 @@ TEST(Adam, MatchesReference) { compare({}); }
 TEST(Adam, MatchesReferenceWithWeightDecay) { compare({0.01, 0.8, 0.99, 1e-6, 0.1, 0.0}); }
 TEST(Adam, MatchesReferenceWithClipping) { compare({0.01, 0.9, 0.999, 1e-8, 0.0, 0.5}); }
 
+// A schedule changes α between steps and keeps the moments (torch: param_groups' lr).
+TEST(Adam, LearningRateChangedBetweenStepsMatchesReference) {
+  const int n = 5;
+  Eigen::VectorXd p(n);
+  p << 0.5, -1.0, 2.0, 0.0, 3.0;
+  std::vector<long double> rp(p.data(), p.data() + n);
+  Adam<double> adam(n, {0.01});
+  ReferenceAdam ref;
+  ref.c = adam.config();
+  for (int step = 0; step < 20; ++step) {
+    if (step == 8 || step == 14) {
+      const double lr = step == 8 ? 0.003 : 0.02;
+      adam.set_learning_rate(lr);
+      ref.c.learning_rate = lr;
+    }
+    Eigen::VectorXd g(n);
+    for (int i = 0; i < n; ++i) g[i] = std::cos(0.4 + i * 0.9 + step * 0.2) * (i + 1);
+    std::vector<long double> rg(g.data(), g.data() + n);
+    adam.step(p, g);
+    ref.step(rp, rg);
+  }
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(p[i], static_cast<double>(rp[i]), 1e-12) << i;
+  EXPECT_EQ(adam.config().learning_rate, 0.02);
+  EXPECT_THROW(adam.set_learning_rate(0.0), Error);
+  EXPECT_THROW(adam.set_learning_rate(std::nan("")), Error);
+  EXPECT_EQ(adam.config().learning_rate, 0.02);
+}
+
 TEST(Adam, FirstStepIsLearningRateTimesSign) {
   // m̂ = g, v̂ = g² after one step, so Δθ = −α g/(|g| + ε).
   Adam<double> adam(3, {0.1});

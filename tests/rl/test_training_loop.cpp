@@ -220,6 +220,73 @@ TEST(TrainingLoop, PlanningUpdatesRunBetweenEpisodes) {
   EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
 }
 
+// planning_until_steps: planning after the episodes that end within that many real
+// steps, none after; the same cut-off with and without a model.
+TEST(TrainingLoop, PlanningStopsAfterPlanningUntilSteps) {
+  LoopConfig c = pggpm_config();
+  c.algorithm = Algorithm::kDDPG;
+  c.training.planning_updates = 7;
+  c.training.planning_until_steps = 400;
+  c.training.eval_episodes = 0;
+  Loop ddpg(envs::Pendulum(), envs::Pendulum(), c, 8);
+  EXPECT_EQ(ddpg.run_episode().updates, 150u + 7u);         // ends at step 200
+  EXPECT_EQ(ddpg.run_episode().updates, 157u + 200u + 7u);  // 400: the last to plan
+  EXPECT_EQ(ddpg.run_episode().updates, 364u + 200u);       // 600: none
+  c.algorithm = Algorithm::kPGGPM;
+  c.training.model_planning_updates = 10;
+  c.training.planning_until_steps = 200;
+  Loop pggpm(envs::Pendulum(), envs::Pendulum(), c, 8);
+  const EpisodeRecord r1 = pggpm.run_episode();
+  EXPECT_EQ(r1.updates, 150u + 10u);
+  EXPECT_EQ(pggpm.run_episode().updates, 160u + 200u * 3u);  // no planning after step 400
+  c.training.planning_until_steps = -1;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), c, 8), Error);
+}
+
+// The linear learning-rate decay: both optimisers follow learning_rate_scale(updates), a
+// resumed run continues it bit for bit, and it changes the run.
+TEST(TrainingLoop, LearningRateDecayScalesBothOptimisersAndResumes) {
+  TrainingConfig t = quick();
+  t.learning_rate_decay_start_updates = 100;
+  t.learning_rate_decay_end_updates = 300;
+  t.final_learning_rate_fraction = 0.1;
+  EXPECT_EQ(t.learning_rate_scale(0), 1.0);
+  EXPECT_EQ(t.learning_rate_scale(100), 1.0);
+  EXPECT_NEAR(t.learning_rate_scale(150), 0.775, 1e-15);
+  EXPECT_NEAR(t.learning_rate_scale(200), 0.55, 1e-15);
+  EXPECT_EQ(t.learning_rate_scale(300), 0.1);
+  EXPECT_EQ(t.learning_rate_scale(1u << 30), 0.1);
+  // One update per step after 50 warm-up steps: 150 updates in episode 1, the last one
+  // at the scale after 149, 1 − 0.9 · 100/200 = 0.55.
+  t.learning_rate_decay_start_updates = 49;
+  t.learning_rate_decay_end_updates = 249;
+  const DDPGConfig agent = tiny_agent();
+  Loop a(envs::Pendulum(), envs::Pendulum(), agent, t, 5);
+  a.run_episode();
+  EXPECT_NEAR(a.agent().actor_optimizer().config().learning_rate, 0.55 * agent.actor_learning_rate, 1e-15);
+  EXPECT_NEAR(a.agent().critic_optimizer().config().learning_rate, 0.55 * agent.critic_learning_rate, 1e-15);
+  const std::string checkpoint = a.save();
+  Loop b(envs::Pendulum(), envs::Pendulum(), agent, t, 5);
+  b.load(checkpoint);
+  const auto ra = a.run_episode(), rb = b.run_episode();
+  EXPECT_EQ(ra.train_return, rb.train_return);
+  EXPECT_EQ(ra.evaluation.returns, rb.evaluation.returns);
+  EXPECT_EQ(a.save(), b.save());
+  EXPECT_NEAR(a.agent().actor_optimizer().config().learning_rate, 0.1 * agent.actor_learning_rate, 1e-15);
+  TrainingConfig off = t;
+  off.final_learning_rate_fraction = 1.0;
+  EXPECT_EQ(off.learning_rate_scale(200), 1.0);
+  Loop c(envs::Pendulum(), envs::Pendulum(), agent, off, 5);
+  c.run_episode();
+  EXPECT_EQ(c.agent().actor_optimizer().config().learning_rate, agent.actor_learning_rate);
+  EXPECT_NE(c.run_episode().evaluation.returns, ra.evaluation.returns);
+  t.final_learning_rate_fraction = 0;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), agent, t, 5), Error);
+  t.final_learning_rate_fraction = 0.5;
+  t.learning_rate_decay_end_updates = 49;
+  EXPECT_THROW(Loop(envs::Pendulum(), envs::Pendulum(), agent, t, 5), Error);
+}
+
 // MBPO's schedule: k = horizon until the second fit, then linear growth to max_horizon
 // over horizon_schedule_fits fits.
 TEST(TrainingLoop, HorizonScheduleGrowsWithTheFits) {

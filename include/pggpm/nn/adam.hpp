@@ -56,6 +56,14 @@ class Adam {
   const Vector& second_moment() const { return v_; }
   std::uint64_t steps() const { return t_; }
 
+  /// α for the following steps (a learning-rate schedule); the moments and the step count
+  /// are kept.
+  void set_learning_rate(double learning_rate) {
+    PGGPM_ENSURE(learning_rate > 0 && std::isfinite(learning_rate), "Adam learning_rate must be positive (got %g)",
+                 learning_rate);
+    config_.learning_rate = learning_rate;
+  }
+
   /// One step on `parameters` with `gradient` (same length); the gradient is not changed.
   void step(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Vector>& gradient) {
     const Eigen::Index n = m_.size();

@@ -223,6 +223,14 @@ class DDPG {
   const Network& target_critic() const { return target_critic_; }
   nn::Adam<Scalar>& actor_optimizer() { return actor_optimizer_; }
   nn::Adam<Scalar>& critic_optimizer() { return critic_optimizer_; }
+
+  /// Both learning rates (the second critic's too) at scale × the configured ones for the
+  /// following updates: a learning-rate schedule (TrainingConfig::learning_rate_scale).
+  void set_learning_rate_scale(double scale) {
+    actor_optimizer_.set_learning_rate(config_.actor_learning_rate * scale);
+    critic_optimizer_.set_learning_rate(config_.critic_learning_rate * scale);
+    if (critic2_optimizer_) critic2_optimizer_->set_learning_rate(config_.critic_learning_rate * scale);
+  }
   /// The second critic Q2, its target and its optimiser (twin_critics only).
   Network& critic2() {
     require_twin();

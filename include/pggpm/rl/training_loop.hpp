@@ -23,11 +23,13 @@
 //   17–22     if steps ≥ warmup_steps: U times             U = model_updates_per_step
 //               minibatch ← R and R_gp (fraction f)          once M ≠ ∅, else
 //               agent.update(minibatch)                      updates_per_step
+//               (learning rates × learning_rate_scale(updates): 1 unless a decay is set)
 //               (value expansion on, M ≠ ∅: toward the targets expanded through M,
 //               rl/model/value_expansion.hpp)
 //             s ← s'
 //   23–26   if |B| ≥ model_buffer_size: M ← fit(B), B ← ∅  (rebuild or incremental)
-//           planning (once the warm-up is over):          P = model_planning_updates once
+//           planning (once the warm-up is over, and       P = model_planning_updates once
+//             within planning_until_steps if set):
 //             P agent updates on minibatches as in 17–22,   M ≠ ∅, else planning_updates
 //             with fresh rollouts (M ≠ ∅)
 //           evaluate the deterministic policy on the fixed evaluation starts
@@ -100,6 +102,35 @@ struct TrainingConfig {
   /// rollouts to updates within an episode). 0: none (Algorithm 2 as printed).
   int planning_updates = 0;
   int model_planning_updates = 0;
+  /// Planning only after the episodes that end within the first planning_until_steps
+  /// real steps (0: after every episode): planning while real data is scarce, as
+  /// Nagabandi et al. (2018) hand a model-based start to model-free fine-tuning. On
+  /// Pendulum it cuts a third of the updates and changes nothing else measurable
+  /// (docs/measurements.md §3).
+  std::int64_t planning_until_steps = 0;
+  /// A linear learning-rate decay over the agent's updates: both learning rates at their
+  /// configured values for the first learning_rate_decay_start_updates updates, then
+  /// linearly down to final_learning_rate_fraction of them at
+  /// learning_rate_decay_end_updates, and thereafter (rl-zoo's `lin_` schedules, by
+  /// updates instead of the fraction of a run). final_learning_rate_fraction 1: off.
+  /// Counting updates, not real steps, gives two agents at the same update ratio the same
+  /// schedule and leaves one that updates less (plain DDPG) at full rate for longer. Late
+  /// in a run the policy has learned, and full-size steps mostly knock it off
+  /// (docs/measurements.md §3).
+  std::int64_t learning_rate_decay_start_updates = 0;
+  std::int64_t learning_rate_decay_end_updates = 0;
+  double final_learning_rate_fraction = 1.0;
+
+  /// The learning-rate scale after `updates` agent updates (1 with the decay off).
+  double learning_rate_scale(std::uint64_t updates) const {
+    if (final_learning_rate_fraction >= 1) return 1.0;
+    const auto start = static_cast<std::uint64_t>(learning_rate_decay_start_updates);
+    const auto end = static_cast<std::uint64_t>(learning_rate_decay_end_updates);
+    if (updates <= start) return 1.0;
+    if (updates >= end) return final_learning_rate_fraction;
+    const double progress = static_cast<double>(updates - start) / static_cast<double>(end - start);
+    return 1.0 - (1.0 - final_learning_rate_fraction) * progress;
+  }
   NoiseType noise = NoiseType::kGaussian;  ///< TD3 / SB3 / cleanrl / rl-zoo Pendulum.
   /// Noise σ as a fraction of the action half-range: 0.1 (rl-zoo Pendulum, cleanrl); the
   /// DDPG paper's OU noise used 0.2.
@@ -124,6 +155,19 @@ struct TrainingConfig {
                  "TrainingConfig.planning_updates must be in [0, 1e7] (got %d)", planning_updates);
     PGGPM_ENSURE(model_planning_updates >= 0 && model_planning_updates <= 10000000,
                  "TrainingConfig.model_planning_updates must be in [0, 1e7] (got %d)", model_planning_updates);
+    PGGPM_ENSURE(final_learning_rate_fraction > 0 && final_learning_rate_fraction <= 1,
+                 "TrainingConfig.final_learning_rate_fraction must be in (0, 1] (got %g)",
+                 final_learning_rate_fraction);
+    PGGPM_ENSURE(learning_rate_decay_start_updates >= 0 && learning_rate_decay_end_updates <= (std::int64_t{1} << 50) &&
+                     (final_learning_rate_fraction >= 1 ||
+                      learning_rate_decay_end_updates > learning_rate_decay_start_updates),
+                 "TrainingConfig.learning_rate_decay_start_updates/end_updates must satisfy 0 <= start < end <= 2^50 "
+                 "(got %lld, %lld)",
+                 static_cast<long long>(learning_rate_decay_start_updates),
+                 static_cast<long long>(learning_rate_decay_end_updates));
+    PGGPM_ENSURE(planning_until_steps >= 0 && planning_until_steps <= (std::int64_t{1} << 40),
+                 "TrainingConfig.planning_until_steps must be in [0, 2^40] (got %lld)",
+                 static_cast<long long>(planning_until_steps));
     PGGPM_ENSURE(static_cast<unsigned>(noise) <= 2, "TrainingConfig.noise: unknown value");
     PGGPM_ENSURE(noise_sigma >= 0 && std::isfinite(noise_sigma), "TrainingConfig.noise_sigma must be >= 0 (got %g)",
                  noise_sigma);
@@ -453,6 +497,8 @@ class TrainingLoop {
 
   /// Algorithm 2 lines 17–22: one minibatch, one agent update.
   void update_agent(UpdateLosses& losses) {
+    if (config_.final_learning_rate_fraction < 1)
+      agent_.set_learning_rate_scale(config_.learning_rate_scale(agent_.updates()));
     sample_minibatch(batch_);
     DDPGUpdateStats stats;
     if (augmentation_ && augmentation_->expands_targets()) {  // value expansion
@@ -477,6 +523,8 @@ class TrainingLoop {
   /// updates.
   void plan(UpdateLosses& losses) {
     if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) return;
+    if (config_.planning_until_steps > 0 && env_steps_ > static_cast<std::uint64_t>(config_.planning_until_steps))
+      return;
     const bool model = has_model();
     const int updates = model ? config_.model_planning_updates : config_.planning_updates;
     const std::int64_t every = std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
