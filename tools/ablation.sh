@@ -27,6 +27,7 @@ tp="${TRAIN_PENDULUM:-build/release/apps/train_pendulum/train_pendulum}"
 # name | flags added to train_pendulum's defaults
 rows=(
   "default|--algo pggpm"
+  "no_lr_decay|--algo pggpm --final_learning_rate_fraction 1"
   "analytic_reward|--algo pggpm --known_reward true"
   "paper_reward_kernel|--algo pggpm --reward_length_scales 4"
   "horizon_10|--algo pggpm --horizon 10"

@@ -40,6 +40,11 @@ inline gp::TransitionRewardGPConfig default_model_config() {
 ///     default 0), from the end of the warm-up: the first model, fitted on the random
 ///     warm-up episode, trains the policy before the second real episode (the matched
 ///     DDPG is given the same planning on R);
+///   * both learning rates decayed linearly from the 40 000th agent update to 0.1× at the
+///     120 000th (training.learning_rate_decay_*; default off): about episodes 10 to 30
+///     at PGGPM's update ratio (the matched DDPG's too), never reached by plain DDPG in
+///     30 episodes. Full-size steps late in a run knocked learned policies off now and
+///     then (evaluations below −200 after episode 10);
 ///   * the reward GP's reward (rollout.known_reward false), the paper's full model, with
 ///     ARD length-scales (0.8, 0.8, 3, 3) on [cos θ, sin θ, θ̇, u]: with the paper's
 ///     isotropic 4 some seeds never reach −200 (docs/ablation.md);
@@ -50,6 +55,9 @@ inline LoopConfig pendulum_comparison_config() {
   c.model.reward.kernel.length_scales = Eigen::Vector4d(0.8, 0.8, 3.0, 3.0);
   c.augmentation.rollout.horizon = 20;
   c.training.model_planning_updates = 2000;
+  c.training.learning_rate_decay_start_updates = 40000;
+  c.training.learning_rate_decay_end_updates = 120000;
+  c.training.final_learning_rate_fraction = 0.1;
   c.augmentation.rollout.known_reward = false;
   c.agent.actor_hidden = {128, 128};
   c.agent.critic_hidden = {128, 128};
