@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // pggpm::SeedSequence / Pcg64 against values recorded from NumPy 2.3.4
-// (data/reference/numpy_pcg64.csv, written by tools/record_pendulum_fixtures.py):
+// (data/reference/numpy_pcg64.csv, written by tools/record_gymnasium_fixtures.py):
 // the entropy pool, generate_state, the PCG64 state after seeding, the first 20 raw
 // outputs, Generator.random() and Generator.uniform(-3, 7), for the seeds of
 // golden_seeds.hpp. These are what gymnasium's np_random(seed) uses.

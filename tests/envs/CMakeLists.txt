@@ -2,6 +2,7 @@
 pggpm_add_test(test_envs_pendulum test_pendulum.cpp)
 pggpm_add_test(test_envs_pendulum_replay test_pendulum_replay.cpp)
 pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)
+pggpm_add_test(test_envs_mountain_car_replay test_mountain_car_replay.cpp)
 
 # The Box2D environments (pggpm::box2d_envs), when built.
 if(TARGET pggpm::box2d_envs)

@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Pendulum unit tests. Expected values come from gymnasium 1.4.0 (values it printed, and
-// pendulum.py's docstring), from mathematical identities, or
-// from a second run of the environment (determinism, save/load); the recorded
-// trajectories are replayed in test_pendulum_replay.cpp.
+// pendulum.py's docstring) or from mathematical identities; the recorded trajectories,
+// seeding and save/load are tested through the shared harness in test_pendulum_replay.cpp.
 #include "pggpm/envs/pendulum.hpp"
 
 #include <gtest/gtest.h>
@@ -54,7 +53,8 @@ TEST(Pendulum, StepResultDoneIsTerminatedOrTruncated) {
 }
 
 // ----------------------------------------------------------------------------------------
-// Seeding. Seeded resets against gymnasium's recorded ones: test_pendulum_replay.cpp.
+// Seeding. Seeded resets against gymnasium's recorded ones, and the generator's stream
+// (unseeded, re-seeded, untouched by steps): test_pendulum_replay.cpp.
 TEST(Pendulum, DocstringResetOfSeed123) {
   Pendulum env;
   const Pendulum::Observation obs = env.reset(123);
@@ -63,40 +63,6 @@ TEST(Pendulum, DocstringResetOfSeed123) {
   EXPECT_EQ(obs(2), static_cast<double>(-0.89235795f));
   EXPECT_NEAR(env.state()(0), 1.14575055, 5e-9);
   EXPECT_NEAR(env.state()(1), -0.89235796, 5e-9);
-}
-
-TEST(Pendulum, UnseededFirstResetIsDeterministicAndEqualsSeedZero) {
-  Pendulum a, b;
-  a.reset();
-  b.reset();
-  EXPECT_EQ(a.state(), b.state());
-  Pendulum seeded;
-  seeded.reset(0);  // gymnasium's reset(seed=0), replayed against the fixture elsewhere
-  EXPECT_EQ(a.state(), seeded.state());
-  EXPECT_EQ(Pendulum::kDefaultSeed, 0u);
-}
-
-TEST(Pendulum, ReseedingRestartsTheStream) {
-  Pendulum env;
-  env.reset(42);
-  const Eigen::Vector2d first = env.state();
-  env.reset();
-  const Eigen::Vector2d second = env.state();
-  EXPECT_NE(first, second);
-  env.reset(42);
-  EXPECT_EQ(env.state(), first);
-  env.reset();
-  EXPECT_EQ(env.state(), second);
-}
-
-TEST(Pendulum, StepsDoNotConsumeTheGenerator) {
-  Pendulum a, b;
-  a.reset(42);
-  b.reset(42);
-  for (int t = 0; t < 50; ++t) a.step(action(1.0));
-  a.reset();
-  b.reset();
-  EXPECT_EQ(a.state(), b.state());
 }
 
 // ----------------------------------------------------------------------------------------
@@ -202,27 +168,7 @@ TEST(Pendulum, TruncatesAt200StepsAndNeverTerminates) {
 }
 
 // ----------------------------------------------------------------------------------------
-// Bad input.
-TEST(Pendulum, NonFiniteActionsAreRejectedAndTheStateIsUntouched) {
-  Pendulum env;
-  env.reset(5);
-  env.step(action(0.3));
-  const Eigen::Vector2d before = env.state();
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity()}) {
-    try {
-      env.step(action(bad));
-      ADD_FAILURE() << "accepted " << bad;
-    } catch (const pggpm::Error& e) {
-      const std::string msg = e.what();
-      EXPECT_NE(msg.find("finite"), std::string::npos) << msg;
-      EXPECT_TRUE(msg.find("nan") != std::string::npos || msg.find("inf") != std::string::npos) << msg;
-    }
-    EXPECT_EQ(env.state(), before);
-    EXPECT_EQ(env.elapsed_steps(), 1);
-  }
-}
-
+// Bad input (non-finite actions: the shared suite in test_pendulum_replay.cpp).
 TEST(Pendulum, StepBeforeResetIsRejected) {
   Pendulum env;
   EXPECT_THROW(env.step(action(0.0)), pggpm::Error);
@@ -327,33 +273,6 @@ TEST(Pendulum, ProjectObservation) {
 
 // ----------------------------------------------------------------------------------------
 // Checkpoints.
-TEST(Pendulum, SaveLoadRestoresEverythingBitForBit) {
-  Pendulum env(9.81);
-  env.reset(2024);
-  for (int t = 0; t < 37; ++t) env.step(action(std::sin(t)));
-  pggpm::io::BinaryWriter w("PEND", 1);
-  env.save(w);
-  const std::string record = w.finish();
-
-  Pendulum restored(9.81);
-  pggpm::io::BinaryReader r(record, "PEND", 1, "pendulum checkpoint");
-  restored.load(r);
-  r.expect_end();
-  EXPECT_EQ(restored.state(), env.state());
-  EXPECT_EQ(restored.elapsed_steps(), 37);
-  EXPECT_TRUE(restored.rng() == env.rng());
-  for (int t = 0; t < 200; ++t) {
-    const auto a = env.step(action(1.7 * std::cos(t)));
-    const auto b = restored.step(action(1.7 * std::cos(t)));
-    ASSERT_EQ(a.observation, b.observation);
-    ASSERT_EQ(a.reward, b.reward);
-    ASSERT_EQ(a.truncated, b.truncated);
-  }
-  env.reset();
-  restored.reset();
-  EXPECT_EQ(restored.state(), env.state());
-}
-
 TEST(Pendulum, LoadRejectsAMismatchedGravity) {
   Pendulum env(9.81);
   env.reset(1);
@@ -370,17 +289,6 @@ TEST(Pendulum, LoadRejectsAMismatchedGravity) {
     EXPECT_NE(std::string(e.what()).find("g = 9.81"), std::string::npos) << e.what();
   }
   EXPECT_EQ(other.state(), before);
-}
-
-TEST(Pendulum, LoadRejectsATruncatedRecord) {
-  Pendulum env;
-  env.reset(1);
-  pggpm::io::BinaryWriter w("PEND", 1);
-  w.pod(10.0);
-  w.pod(0.5);  // the rest is missing
-  const std::string record = w.finish();
-  pggpm::io::BinaryReader r(record, "PEND", 1, "pendulum checkpoint");
-  EXPECT_THROW(env.load(r), pggpm::Error);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // A minimal reader for the CSV fixtures in data/reference/ (written by
-// tools/record_pendulum_fixtures.py): '#' comment lines, one header line, comma-separated
+// tools/record_gymnasium_fixtures.py): '#' comment lines, one header line, comma-separated
 // fields, no quoting. Numbers are parsed with strtod/strtof/strtoull, which recover the
 // exact values the script wrote.
 
@@ -41,6 +41,7 @@ class CsvTable {
   }
 
   std::size_t size() const { return rows_.size(); }
+  bool has(const std::string& column) const { return columns_.count(column) != 0; }
 
   const std::string& text(std::size_t row, const std::string& column) const {
     auto it = columns_.find(column);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The seeds of the recorded NumPy generator outputs, data/reference/numpy_pcg64.csv
-// (RNG_SEEDS of tools/record_pendulum_fixtures.py): small, large and edge-of-range
+// (RNG_SEEDS of tools/record_gymnasium_fixtures.py): small, large and edge-of-range
 // 64-bit seeds, and gymnasium's documented seed 123.
 
 #include <cstdint>

@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""Records the golden fixtures that pggpm's C++ Pendulum and Pcg64 are tested against.
+"""Records the golden fixtures that pggpm's gymnasium-exact C++ environments and Pcg64 are
+tested against.
 
-Reference: gymnasium 1.4.0 ``Pendulum-v1`` (made with ``gymnasium.make``, so with the
-TimeLimit wrapper) and NumPy's ``SeedSequence`` / ``PCG64`` / ``Generator``, pinned in
-tools/requirements.txt. Usage, from the repository root:
+Reference: gymnasium 1.4.0 ``Pendulum-v1`` and ``MountainCarContinuous-v0`` (made with
+``gymnasium.make``, so with their TimeLimit wrappers) and NumPy's ``SeedSequence`` /
+``PCG64`` / ``Generator``, pinned in tools/requirements.txt. Usage, from the repository root:
 
-    python3 -m venv .venv && .venv/bin/pip install -r tools/requirements.txt
-    .venv/bin/python tools/record_pendulum_fixtures.py            # writes data/reference/
-    .venv/bin/python tools/record_pendulum_fixtures.py --check    # compares, writes nothing
+    bash tools/setup.sh --python                                    # .venv with the pins
+    .venv/bin/python tools/record_gymnasium_fixtures.py             # writes data/reference/
+    .venv/bin/python tools/record_gymnasium_fixtures.py --check     # compares, writes nothing
+    .venv/bin/python tools/record_gymnasium_fixtures.py --env mountain_car   # one environment
 
 The output is deterministic: running it twice gives byte-identical files. Every float
 is written with ``repr`` (the shortest string that round-trips), so ``strtod`` in C++
@@ -90,7 +92,7 @@ def record_rng() -> str:
 
 # --------------------------------------------------------------------------------------
 # Pendulum resets.
-def record_resets() -> str:
+def record_pendulum_resets() -> str:
     out = io.StringIO()
     out.write("# gymnasium 1.4.0 Pendulum-v1 resets; see data/reference/README.md\n")
     out.write("seed,reset_index,theta,theta_dot,obs_cos,obs_sin,obs_theta_dot\n")
@@ -104,7 +106,7 @@ def record_resets() -> str:
     return out.getvalue()
 
 
-def record_reset_options() -> str:
+def record_pendulum_reset_options() -> str:
     """Resets with gymnasium's x_init / y_init options (bounds of theta and theta_dot)."""
     cases = [
         (7, 0.5, None),
@@ -159,7 +161,7 @@ def policy_sequence(values):
     return lambda rng, t, s: values[t % len(values)]
 
 
-def episode_specs():
+def pendulum_episode_specs():
     specs = []
     for i, seed in enumerate([0, 1, 2, 3, 5, 8, 13, 21, 34, 55]):
         specs.append(("random", seed, None, None, policy_uniform(-2.0, 2.0), 200, np.float64))
@@ -194,7 +196,7 @@ def episode_specs():
     return specs
 
 
-def record_episodes() -> tuple[str, str]:
+def record_pendulum_episodes() -> tuple[str, str]:
     index = io.StringIO()
     index.write("# gymnasium 1.4.0 Pendulum-v1 episodes, one row each; see data/reference/README.md\n")
     index.write("episode,kind,seed,x_init,y_init,set_theta,set_theta_dot,steps,action_dtype,g\n")
@@ -202,7 +204,7 @@ def record_episodes() -> tuple[str, str]:
     steps.write("# gymnasium 1.4.0 Pendulum-v1 transitions; t=0 is the reset; see data/reference/README.md\n")
     steps.write("episode,t,action,reward,theta,theta_dot,obs_cos,obs_sin,obs_theta_dot,terminated,truncated\n")
     envs = {}
-    for ep, (kind, seed, options, init, policy, n, dtype, g) in enumerate(episode_specs()):
+    for ep, (kind, seed, options, init, policy, n, dtype, g) in enumerate(pendulum_episode_specs()):
         if g not in envs:
             envs[g] = gym.make("Pendulum-v1", g=g)
         env = envs[g]
@@ -231,7 +233,7 @@ def record_episodes() -> tuple[str, str]:
     return index.getvalue(), steps.getvalue()
 
 
-def summarise(steps_csv: str) -> dict:
+def summarise_pendulum(steps_csv: str) -> dict:
     rows = [line.split(",") for line in steps_csv.splitlines() if line and not line.startswith(("#", "episode"))]
     clipped = sum(1 for r in rows if r[1] != "0" and abs(float(r[5])) == 8.0)
     saturated = sum(1 for r in rows if r[1] != "0" and abs(float(r[2])) > 2.0)
@@ -240,23 +242,204 @@ def summarise(steps_csv: str) -> dict:
             "saturated_actions": saturated, "truncated_rows": truncated}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--check", action="store_true", help="compare with the committed files, write nothing")
-    args = parser.parse_args()
-    check_versions()
+# --------------------------------------------------------------------------------------
+# MountainCarContinuous-v0.
+MC_ID = "MountainCarContinuous-v0"
+MC_RESET_SEEDS = range(200)
+MC_STATE_HEADER = "position,velocity,obs_position,obs_velocity"
 
-    index, steps = record_episodes()
-    files = {
+
+def mc_state_fields(env, obs) -> str:
+    """env.unwrapped.state (float64 after reset, float32 after a step) and the observation."""
+    position, velocity = env.unwrapped.state
+    return f"{f64(position)},{f64(velocity)},{f32(obs[0])},{f32(obs[1])}"
+
+
+def record_mc_resets() -> str:
+    out = io.StringIO()
+    out.write(f"# gymnasium 1.4.0 {MC_ID} resets; see data/reference/README.md\n")
+    out.write(f"seed,reset_index,{MC_STATE_HEADER}\n")
+    env = gym.make(MC_ID)
+    for seed in MC_RESET_SEEDS:
+        for k in range(RESETS_PER_SEED):
+            obs, _ = env.reset(seed=seed) if k == 0 else env.reset()
+            out.write(f"{seed},{k},{mc_state_fields(env, obs)}\n")
+    env.close()
+    return out.getvalue()
+
+
+def record_mc_reset_options() -> str:
+    """Resets with gymnasium's low / high options (the bounds of the initial position)."""
+    cases = [(7, -0.7, -0.5), (8, None, -0.55), (9, -1.2, None), (10, -0.3, -0.3), (11, -1.2, 0.6), (12, 0.4, 0.5),
+             (13, None, None)]  # the last: options present but empty (both defaults)
+    out = io.StringIO()
+    out.write(f"# gymnasium 1.4.0 {MC_ID} resets with options; see data/reference/README.md\n")
+    out.write(f"seed,low,high,{MC_STATE_HEADER}\n")
+    env = gym.make(MC_ID)
+    for seed, low, high in cases:
+        options = {}
+        if low is not None:
+            options["low"] = low
+        if high is not None:
+            options["high"] = high
+        obs, _ = env.reset(seed=seed, options=options)
+        out.write(f"{seed},{'' if low is None else f64(low)},{'' if high is None else f64(high)},"
+                  f"{mc_state_fields(env, obs)}\n")
+    env.close()
+    return out.getvalue()
+
+
+def mc_policy_pump(gain, noise):
+    """Energy pumping: push along the velocity (right at rest), plus Gaussian noise; reaches
+    the goal in about a hundred steps."""
+    return lambda rng, t, s: round(float((gain if s[1] >= 0 else -gain) + noise * rng.normal()), 6)
+
+
+def mc_episode_specs():
+    """(kind, seed or None, options or None, initial state or None, policy, steps, dtype)."""
+    uniform, constant, sequence = policy_uniform, policy_constant, policy_sequence
+    f64t, f32t = np.float64, np.float32
+    T = 999
+    return [
+        ("random", 0, None, None, uniform(-1.0, 1.0), T, f64t),
+        ("random", 1, None, None, uniform(-1.0, 1.0), T, f64t),
+        ("random", 2, None, None, uniform(-1.0, 1.0), T, f64t),
+        ("random_continue", None, None, None, uniform(-1.0, 1.0), 200, f64t),
+        ("random", 3, None, None, uniform(-1.0, 1.0), T, f32t),
+        ("random", 4, None, None, uniform(-1.0, 1.0), T, f32t),
+        ("out_of_bounds", 5, None, None, uniform(-3.0, 3.0), T, f64t),
+        ("out_of_bounds", 6, None, None, uniform(-3.0, 3.0), T, f32t),
+        ("out_of_bounds_sequence", 7, None, None,
+         sequence([1.0, -1.0, 1.0000000000000002, -1.5, 1e30, -1e6, 0.0, 0.999999]), 400, f64t),
+        ("out_of_bounds_sequence", 8, None, None, sequence([1.0, -1.0, 3e38, -2.0, 0.5, 0.0]), 400, f32t),
+        ("pump", 20, None, None, mc_policy_pump(1.0, 0.0), T, f64t),
+        ("pump", 21, None, None, mc_policy_pump(0.8, 0.3), T, f64t),
+        ("pump", 22, None, None, mc_policy_pump(1.0, 0.5), T, f64t),
+        ("pump", 23, None, None, mc_policy_pump(2.0, 0.5), T, f64t),
+        ("pump", 24, None, None, mc_policy_pump(0.9, 0.2), T, f32t),
+        ("pump", 25, None, None, mc_policy_pump(1.5, 1.0), T, f32t),
+        ("pump_continue", None, None, None, mc_policy_pump(0.7, 0.2), T, f64t),
+        ("pump_options", 26, {"low": -1.2, "high": -1.0}, None, mc_policy_pump(1.0, 0.1), T, f64t),
+        ("options_near_goal", 27, {"low": 0.4, "high": 0.5}, None, constant(0.3), T, f64t),
+        ("past_goal", 28, {"low": 0.44, "high": 0.45}, None, constant(1.0), 30, f64t),
+        ("left_wall_from_state", 29, None, (-1.15, -0.06), constant(-1.0), 60, f64t),
+        ("left_wall_from_state", 30, None, (-1.15, -0.06), constant(-1.0), 60, f32t),
+        ("velocity_clip_from_state", 31, None, (-1.0, 0.068), constant(1.0), 40, f64t),
+        ("velocity_clip_from_state", 32, None, (-0.5, -0.069), constant(-1.0), 40, f32t),
+        ("velocity_clip_from_state", 33, None, (-1.0, 0.068), uniform(0.5, 1.0), 40, f64t),
+        ("zero_force", 34, None, None, constant(0.0), T, f64t),
+        ("past_time_limit", 35, None, None, uniform(-1.0, 1.0), T + 6, f64t),
+    ]
+
+
+def record_mc_episodes() -> tuple[str, str]:
+    index = io.StringIO()
+    index.write(f"# gymnasium 1.4.0 {MC_ID} episodes, one row each; see data/reference/README.md\n")
+    index.write("episode,kind,seed,low,high,set_position,set_velocity,steps,action_dtype\n")
+    steps = io.StringIO()
+    steps.write(f"# gymnasium 1.4.0 {MC_ID} transitions; t=0 is the reset; see data/reference/README.md\n")
+    steps.write(f"episode,t,action,reward,{MC_STATE_HEADER},terminated,truncated\n")
+    envs = {}  # one environment per action dtype, as the C++ port has the dtype as a constructor argument
+    for ep, (kind, seed, options, init, policy, n, dtype) in enumerate(mc_episode_specs()):
+        env = envs.setdefault(np.dtype(dtype).name, gym.make(MC_ID))
+        rng = np.random.default_rng(20_000 + ep)
+        obs, _ = env.reset(seed=seed, options=options)
+        if init is not None:
+            env.unwrapped.state = np.array(init, dtype=np.float32)
+            obs = np.array(env.unwrapped.state, dtype=np.float32)
+        low = "" if options is None else f64(options["low"])
+        high = "" if options is None else f64(options["high"])
+        sp = "" if init is None else f64(init[0])
+        sv = "" if init is None else f64(init[1])
+        index.write(f"{ep},{kind},{'' if seed is None else seed},{low},{high},{sp},{sv},{n},{np.dtype(dtype).name}\n")
+        steps.write(f"{ep},0,nan,nan,{mc_state_fields(env, obs)},0,0\n")
+        # Stepping on after termination or truncation is allowed (gymnasium does not stop).
+        for t in range(n):
+            u = np.array([policy(rng, t, env.unwrapped.state)], dtype=dtype)
+            obs, reward, terminated, truncated, _ = env.step(u)
+            steps.write(f"{ep},{t + 1},{f64(u[0])},{f64(reward)},{mc_state_fields(env, obs)},"
+                        f"{int(terminated)},{int(truncated)}\n")
+            if terminated and kind != "past_goal":
+                break  # the index's step count is fixed up afterwards (fix_step_counts)
+    for env in envs.values():
+        env.close()
+    return index.getvalue(), steps.getvalue()
+
+
+def summarise_mc(steps_csv: str) -> dict:
+    rows = [line.split(",") for line in steps_csv.splitlines() if line and not line.startswith(("#", "episode"))]
+    moves = [r for r in rows if r[1] != "0"]
+    left_wall = np.float32(-1.2)
+    return {"transitions": len(moves),
+            "terminated_rows": sum(1 for r in moves if r[8] == "1"),
+            "truncated_rows": sum(1 for r in moves if r[9] == "1"),
+            "out_of_bound_actions": sum(1 for r in moves if abs(float(r[2])) > 1.0),
+            "left_wall_stops": sum(1 for r in moves if np.float32(r[6]) == left_wall and float(r[7]) == 0.0),
+            "velocity_clipped": sum(1 for r in moves if abs(np.float32(r[7])) == np.float32(0.07))}
+
+
+def fix_step_counts(index_csv: str, steps_csv: str) -> str:
+    """The index's `steps` column as recorded (an episode that terminated stopped early)."""
+    counts = {}
+    for line in steps_csv.splitlines():
+        if line and not line.startswith(("#", "episode")):
+            ep, t = line.split(",")[:2]
+            counts[ep] = int(t)
+    out = []
+    for line in index_csv.splitlines():
+        if line and not line.startswith(("#", "episode")):
+            fields = line.split(",")
+            fields[7] = str(counts[fields[0]])
+            line = ",".join(fields)
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+# --------------------------------------------------------------------------------------
+def pendulum_files() -> dict:
+    index, steps = record_pendulum_episodes()
+    stats = summarise_pendulum(steps)
+    assert stats["velocity_clipped"] >= 50, stats
+    assert stats["saturated_actions"] >= 200, stats
+    print("pendulum:", stats)
+    return {
         "numpy_pcg64.csv": record_rng(),
-        "pendulum_resets.csv": record_resets(),
-        "pendulum_reset_options.csv": record_reset_options(),
+        "pendulum_resets.csv": record_pendulum_resets(),
+        "pendulum_reset_options.csv": record_pendulum_reset_options(),
         "pendulum_episodes.csv": index,
         "pendulum_steps.csv": steps,
     }
-    stats = summarise(steps)
-    assert stats["velocity_clipped"] >= 50, stats
-    assert stats["saturated_actions"] >= 200, stats
+
+
+def mountain_car_files() -> dict:
+    index, steps = record_mc_episodes()
+    index = fix_step_counts(index, steps)
+    stats = summarise_mc(steps)
+    for key in ("terminated_rows", "truncated_rows", "out_of_bound_actions", "left_wall_stops", "velocity_clipped"):
+        assert stats[key] >= 5, stats
+    print("mountain_car:", stats)
+    return {
+        "mountain_car_resets.csv": record_mc_resets(),
+        "mountain_car_reset_options.csv": record_mc_reset_options(),
+        "mountain_car_episodes.csv": index,
+        "mountain_car_steps.csv": steps,
+    }
+
+
+RECORDERS = {"pendulum": pendulum_files, "mountain_car": mountain_car_files}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--check", action="store_true", help="compare with the committed files, write nothing")
+    parser.add_argument("--env", choices=["all", *RECORDERS], default="all", help="which fixtures (default all)")
+    args = parser.parse_args()
+    check_versions()
+
+    files = {}
+    for name, recorder in RECORDERS.items():
+        if args.env in ("all", name):
+            files.update(recorder())
 
     OUT.mkdir(parents=True, exist_ok=True)
     differs = []
@@ -268,7 +451,6 @@ def main() -> None:
         else:
             path.write_text(text)
         print(f"{name}: {len(text.encode())} bytes")
-    print(stats)
     if differs:
         sys.exit(f"differs from the committed fixtures: {differs}")
 
