@@ -5,6 +5,7 @@ pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)
 pggpm_add_test(test_envs_mountain_car test_mountain_car.cpp)
 pggpm_add_test(test_envs_mountain_car_replay test_mountain_car_replay.cpp)
 pggpm_add_test(test_envs_mountain_car_no_malloc test_mountain_car_no_malloc.cpp)
+pggpm_add_test(test_envs_mountain_car_training test_mountain_car_training.cpp)
 
 # The Box2D environments (pggpm::box2d_envs), when built.
 if(TARGET pggpm::box2d_envs)

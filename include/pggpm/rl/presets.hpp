@@ -104,4 +104,55 @@ inline LoopConfig lunar_lander_config() {
   return c;
 }
 
+/// gymnasium's reward_threshold of MountainCarContinuous-v0 (90: the registered "solved"),
+/// the evaluation mean mountain_car_config() runs are summarised against.
+inline constexpr double kMountainCarThreshold = 90.0;
+
+/// MountainCarContinuous-v0 (envs/mountain_car.hpp): the starting point for a task whose
+/// reward is sparse (+100 at the goal, −0.1·a² on every one of up to 999 steps), so that a
+/// policy that does nothing is a local optimum. Not tuned here: each departure from the
+/// struct defaults follows a named source or the task's units.
+///   * Ornstein-Uhlenbeck exploration with σ 0.5 of the action half-range (noise,
+///     noise_sigma; default Gaussian 0.1): rl-zoo's DDPG and TD3 settings for this task.
+///     Temporally correlated pushes are what carry the car up a hill; with σ 0.1 the first
+///     goal, and with it the first +100, is rarely ever met;
+///   * γ = 0.99 (default 0.98; SB3's default and rl-zoo's for this task): the goal lies
+///     about a hundred steps ahead of a pumping policy;
+///   * a replay that keeps every transition (10⁶, SB3's default) of a 3·10⁵-step run
+///     (rl-zoo's n_timesteps);
+///   * 999 uniform-random warm-up steps and a model buffer B of 999 (defaults 200): one
+///     episode of this task, as the defaults are one Pendulum episode;
+///   * evaluation every 1 000 real steps (eval_interval_steps; default after every
+///     episode, which would be up to 999 steps apart and irregular, episodes ending at the
+///     goal), over the default 20 fixed starts;
+///   * the model: the known reward for imagined transitions (rollout.known_reward, the
+///     default, through the environment's transition_reward: the +100 when a predicted s'
+///     is the goal, whose terminal_observation also ends the branch); inputs scaled from
+///     the known boxes (position [−1.2, 0.6], velocity ±0.07, force ±1) to [−1, 1], since
+///     the paper's isotropic length-scale 7 cannot see a velocity that spans 0.14; Δs
+///     targets scaled from their bounds away from the left wall (|Δposition| ≤ 0.07,
+///     |Δvelocity| ≤ 0.0015 + 0.0025) to [−1, 1] (GPRolloutModel needs fixed scalings);
+///     kernels learned by marginal likelihood, as the lander's (nobody hand-tunes them).
+inline LoopConfig mountain_car_config() {
+  LoopConfig c;
+  c.model = default_model_config();
+  c.model.input_scaling = gp::ScalingSource::kBounds;
+  c.model.input_low = Eigen::Vector3d(-1.2, -0.07, -1.0);
+  c.model.input_high = Eigen::Vector3d(0.6, 0.07, 1.0);
+  c.model.target_scaling = gp::ScalingSource::kBounds;
+  c.model.target_low = Eigen::Vector2d(-0.07, -0.004);
+  c.model.target_high = Eigen::Vector2d(0.07, 0.004);
+  c.model.learn_hyperparameters = true;
+  c.agent.gamma = 0.99;
+  c.training.noise = NoiseType::kOrnsteinUhlenbeck;
+  c.training.noise_sigma = 0.5;
+  c.training.replay_capacity = 1000000;
+  c.training.warmup_steps = 999;
+  c.training.eval_interval_steps = 1000;
+  c.training.eval_episodes = 20;
+  c.augmentation.model_buffer_size = 999;
+  c.augmentation.rollout.known_reward = true;
+  return c;
+}
+
 }  // namespace pggpm::rl
