@@ -10,15 +10,14 @@
 //   BM_Reference_Memcpy64KiB      copying 64 KiB (a plain memory-bandwidth reference).
 // Run: build/<dir>/bench/bench_lunar_lander --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // gymnasium's figures for the same three things, taken at the same time (both in CPU time):
-//   .venv/bin/python tools/time_gymnasium_lunar_lander.py
+//   .venv/bin/python tools/time_gymnasium.py --env lunar_lander
 // perf: 80 % of a step is Box2D's b2RevoluteJoint::SolveVelocityConstraints (180 velocity
 // iterations over the two leg joints, which gymnasium prescribes).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
-#include <cstring>
-#include <vector>
 
+#include "memcpy_reference.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/lunar_lander.hpp"
 
@@ -62,16 +61,6 @@ void BM_LunarLanderReset(benchmark::State& state) {
 }
 BENCHMARK(BM_LunarLanderReset);
 
-void BM_Reference_Memcpy64KiB(benchmark::State& state) {
-  std::vector<char> from(64 * 1024, 1), to(64 * 1024);
-  for (auto _ : state) {
-    std::memcpy(to.data(), from.data(), from.size());
-    benchmark::DoNotOptimize(to.data());
-    benchmark::ClobberMemory();
-    from[0] = static_cast<char>(from[0] + 1);
-  }
-  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(from.size()));
-}
-BENCHMARK(BM_Reference_Memcpy64KiB);
+BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB);
 
 }  // namespace

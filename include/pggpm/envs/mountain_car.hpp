@@ -2,7 +2,7 @@
 #pragma once
 // The continuous mountain car, matching gymnasium 1.4.0 `MountainCarContinuous-v0` as made by
 // `gymnasium.make("MountainCarContinuous-v0")` (Continuous_MountainCarEnv inside
-// TimeLimit(999)), bit for bit; docs/spec.md §9. It follows the environment contract of
+// TimeLimit(999)), bit for bit; docs/spec.md §8. It follows the environment contract of
 // envs/environment.hpp.
 //
 // State (position, velocity), held as gymnasium holds `env.unwrapped.state`: float64 after
