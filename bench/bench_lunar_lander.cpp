@@ -17,7 +17,7 @@
 
 #include <cstdint>
 
-#include "memcpy_reference.hpp"
+#include "env_bench.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/lunar_lander.hpp"
 
@@ -50,17 +50,9 @@ void BM_LunarLanderStep(benchmark::State& state, bool heuristic) {
 BENCHMARK_CAPTURE(BM_LunarLanderStep, random, false);
 BENCHMARK_CAPTURE(BM_LunarLanderStep, heuristic, true);
 
-void BM_LunarLanderReset(benchmark::State& state) {
-  LunarLander env;
-  std::uint64_t seed = 0;
-  for (auto _ : state) {
-    LunarLander::Observation obs = env.reset(seed++);
-    benchmark::DoNotOptimize(obs);
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-BENCHMARK(BM_LunarLanderReset);
+using pggpm::bench::BM_SeededReset;
+BENCHMARK_TEMPLATE(BM_SeededReset, LunarLander)->Name("BM_LunarLanderReset");
 
-BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB);
+BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB)->Name("BM_Reference_Memcpy64KiB");
 
 }  // namespace

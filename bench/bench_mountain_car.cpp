@@ -9,7 +9,7 @@
 //   BM_MountainCarHooks          transition_reward + terminal_observation + project_observation
 //                                (what an imagined transition costs besides the model);
 //   BM_Reference_Memcpy64KiB     copying 64 KiB (a plain memory-bandwidth reference, as in
-//                                bench_lunar_lander.cpp).
+//                                bench_lunar_lander.cpp; both from env_bench.hpp).
 // Run: build/<dir>/bench/bench_mountain_car --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // gymnasium's figures for the same things, taken at the same time (both in CPU time):
 //   .venv/bin/python tools/time_gymnasium.py --env mountain_car
@@ -17,7 +17,7 @@
 
 #include <cstdint>
 
-#include "memcpy_reference.hpp"
+#include "env_bench.hpp"
 #include "pggpm/envs/mountain_car.hpp"
 
 namespace {
@@ -42,16 +42,8 @@ void BM_MountainCarStep(benchmark::State& state, MountainCarActionDtype dtype) {
 BENCHMARK_CAPTURE(BM_MountainCarStep, float64, MountainCarActionDtype::kFloat64);
 BENCHMARK_CAPTURE(BM_MountainCarStep, float32, MountainCarActionDtype::kFloat32);
 
-void BM_MountainCarReset(benchmark::State& state) {
-  MountainCarContinuous env;
-  std::uint64_t seed = 0;
-  for (auto _ : state) {
-    MountainCarContinuous::Observation obs = env.reset(seed++);
-    benchmark::DoNotOptimize(obs);
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-BENCHMARK(BM_MountainCarReset);
+using pggpm::bench::BM_SeededReset;
+BENCHMARK_TEMPLATE(BM_SeededReset, MountainCarContinuous)->Name("BM_MountainCarReset");
 
 void BM_MountainCarHooks(benchmark::State& state) {
   MountainCarContinuous::Observation s(-0.5, 0.01), next(0.3, 0.02);
@@ -71,6 +63,6 @@ void BM_MountainCarHooks(benchmark::State& state) {
 }
 BENCHMARK(BM_MountainCarHooks);
 
-BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB);
+BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB)->Name("BM_Reference_Memcpy64KiB");
 
 }  // namespace

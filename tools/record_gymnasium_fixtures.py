@@ -91,49 +91,57 @@ def record_rng() -> str:
 
 
 # --------------------------------------------------------------------------------------
-# Pendulum resets.
-def record_pendulum_resets() -> str:
+# Resets (every environment).
+def state_fields(env, obs) -> str:
+    """env.unwrapped.state (its float64 or float32 values, as float64 text) and the float32
+    observation."""
+    return ",".join([f64(x) for x in env.unwrapped.state] + [f32(x) for x in obs])
+
+
+def record_resets(env_id: str, seeds, header: str) -> str:
+    """For each seed a seeded reset (reset_index 0), then RESETS_PER_SEED - 1 unseeded ones."""
     out = io.StringIO()
-    out.write("# gymnasium 1.4.0 Pendulum-v1 resets; see data/reference/README.md\n")
-    out.write("seed,reset_index,theta,theta_dot,obs_cos,obs_sin,obs_theta_dot\n")
-    env = gym.make("Pendulum-v1")
-    for seed in RESET_SEEDS:
+    out.write(f"# gymnasium 1.4.0 {env_id} resets; see data/reference/README.md\n")
+    out.write(f"seed,reset_index,{header}\n")
+    env = gym.make(env_id)
+    for seed in seeds:
         for k in range(RESETS_PER_SEED):
             obs, _ = env.reset(seed=seed) if k == 0 else env.reset()
-            th, thdot = env.unwrapped.state
-            out.write(f"{seed},{k},{f64(th)},{f64(thdot)},{f32(obs[0])},{f32(obs[1])},{f32(obs[2])}\n")
+            out.write(f"{seed},{k},{state_fields(env, obs)}\n")
     env.close()
     return out.getvalue()
 
 
-def record_pendulum_reset_options() -> str:
-    """Resets with gymnasium's x_init / y_init options (bounds of theta and theta_dot)."""
-    cases = [
-        (7, 0.5, None),
-        (8, None, 8.0),
-        (9, 1e-3, 1e-3),
-        (10, 0.0, 0.0),
-        (11, math.pi, 8.0),
-        (12, 100.0, 20.0),
-        (13, None, None),  # options present but empty: both defaults
-    ]
+def record_reset_options(env_id: str, keys: tuple[str, str], cases, header: str) -> str:
+    """Seeded resets with options: each case is (seed, value of keys[0], value of keys[1]),
+    None for an absent key (written as an empty field)."""
     out = io.StringIO()
-    out.write("# gymnasium 1.4.0 Pendulum-v1 resets with options; see data/reference/README.md\n")
-    out.write("seed,x_init,y_init,theta,theta_dot,obs_cos,obs_sin,obs_theta_dot\n")
-    env = gym.make("Pendulum-v1")
-    for seed, x, y in cases:
-        options = {}
-        if x is not None:
-            options["x_init"] = x
-        if y is not None:
-            options["y_init"] = y
+    out.write(f"# gymnasium 1.4.0 {env_id} resets with options; see data/reference/README.md\n")
+    out.write(f"seed,{keys[0]},{keys[1]},{header}\n")
+    env = gym.make(env_id)
+    for seed, *values in cases:
+        options = {k: v for k, v in zip(keys, values) if v is not None}
         obs, _ = env.reset(seed=seed, options=options)
-        th, thdot = env.unwrapped.state
-        xs = "" if x is None else f64(x)
-        ys = "" if y is None else f64(y)
-        out.write(f"{seed},{xs},{ys},{f64(th)},{f64(thdot)},{f32(obs[0])},{f32(obs[1])},{f32(obs[2])}\n")
+        texts = ["" if v is None else f64(v) for v in values]
+        out.write(f"{seed},{texts[0]},{texts[1]},{state_fields(env, obs)}\n")
     env.close()
     return out.getvalue()
+
+
+# --------------------------------------------------------------------------------------
+# Pendulum resets.
+PENDULUM_ID = "Pendulum-v1"
+PENDULUM_STATE_HEADER = "theta,theta_dot,obs_cos,obs_sin,obs_theta_dot"
+# x_init / y_init: the bounds of theta and theta_dot.
+PENDULUM_OPTION_CASES = [
+    (7, 0.5, None),
+    (8, None, 8.0),
+    (9, 1e-3, 1e-3),
+    (10, 0.0, 0.0),
+    (11, math.pi, 8.0),
+    (12, 100.0, 20.0),
+    (13, None, None),  # options present but empty: both defaults
+]
 
 
 # --------------------------------------------------------------------------------------
@@ -196,43 +204,6 @@ def pendulum_episode_specs():
     return specs
 
 
-def record_pendulum_episodes() -> tuple[str, str]:
-    index = io.StringIO()
-    index.write("# gymnasium 1.4.0 Pendulum-v1 episodes, one row each; see data/reference/README.md\n")
-    index.write("episode,kind,seed,x_init,y_init,set_theta,set_theta_dot,steps,action_dtype,g\n")
-    steps = io.StringIO()
-    steps.write("# gymnasium 1.4.0 Pendulum-v1 transitions; t=0 is the reset; see data/reference/README.md\n")
-    steps.write("episode,t,action,reward,theta,theta_dot,obs_cos,obs_sin,obs_theta_dot,terminated,truncated\n")
-    envs = {}
-    for ep, (kind, seed, options, init, policy, n, dtype, g) in enumerate(pendulum_episode_specs()):
-        if g not in envs:
-            envs[g] = gym.make("Pendulum-v1", g=g)
-        env = envs[g]
-        rng = np.random.default_rng(10_000 + ep)
-        obs, _ = env.reset(seed=seed, options=options)
-        if init is not None:
-            env.unwrapped.state = np.array(init, dtype=np.float64)
-            obs = env.unwrapped._get_obs()
-        x = "" if options is None else f64(options["x_init"])
-        y = "" if options is None else f64(options["y_init"])
-        sth = "" if init is None else f64(init[0])
-        sthd = "" if init is None else f64(init[1])
-        index.write(f"{ep},{kind},{'' if seed is None else seed},{x},{y},{sth},{sthd},{n},{np.dtype(dtype).name},{f64(g)}\n")
-        th, thdot = env.unwrapped.state
-        steps.write(f"{ep},0,nan,nan,{f64(th)},{f64(thdot)},{f32(obs[0])},{f32(obs[1])},{f32(obs[2])},0,0\n")
-        for t in range(n):
-            u = np.array([policy(rng, t, env.unwrapped.state)], dtype=dtype)
-            obs, reward, terminated, truncated, _ = env.step(u)
-            assert isinstance(reward, (float, np.floating))
-            th, thdot = env.unwrapped.state
-            # The action is written as the double the C++ test feeds (exact for float32).
-            steps.write(f"{ep},{t + 1},{f64(u[0])},{f64(reward)},{f64(th)},{f64(thdot)},"
-                        f"{f32(obs[0])},{f32(obs[1])},{f32(obs[2])},{int(terminated)},{int(truncated)}\n")
-    for env in envs.values():
-        env.close()
-    return index.getvalue(), steps.getvalue()
-
-
 def summarise_pendulum(steps_csv: str) -> dict:
     rows = [line.split(",") for line in steps_csv.splitlines() if line and not line.startswith(("#", "episode"))]
     clipped = sum(1 for r in rows if r[1] != "0" and abs(float(r[5])) == 8.0)
@@ -249,44 +220,9 @@ MC_RESET_SEEDS = range(200)
 MC_STATE_HEADER = "position,velocity,obs_position,obs_velocity"
 
 
-def mc_state_fields(env, obs) -> str:
-    """env.unwrapped.state (float64 after reset, float32 after a step) and the observation."""
-    position, velocity = env.unwrapped.state
-    return f"{f64(position)},{f64(velocity)},{f32(obs[0])},{f32(obs[1])}"
-
-
-def record_mc_resets() -> str:
-    out = io.StringIO()
-    out.write(f"# gymnasium 1.4.0 {MC_ID} resets; see data/reference/README.md\n")
-    out.write(f"seed,reset_index,{MC_STATE_HEADER}\n")
-    env = gym.make(MC_ID)
-    for seed in MC_RESET_SEEDS:
-        for k in range(RESETS_PER_SEED):
-            obs, _ = env.reset(seed=seed) if k == 0 else env.reset()
-            out.write(f"{seed},{k},{mc_state_fields(env, obs)}\n")
-    env.close()
-    return out.getvalue()
-
-
-def record_mc_reset_options() -> str:
-    """Resets with gymnasium's low / high options (the bounds of the initial position)."""
-    cases = [(7, -0.7, -0.5), (8, None, -0.55), (9, -1.2, None), (10, -0.3, -0.3), (11, -1.2, 0.6), (12, 0.4, 0.5),
-             (13, None, None)]  # the last: options present but empty (both defaults)
-    out = io.StringIO()
-    out.write(f"# gymnasium 1.4.0 {MC_ID} resets with options; see data/reference/README.md\n")
-    out.write(f"seed,low,high,{MC_STATE_HEADER}\n")
-    env = gym.make(MC_ID)
-    for seed, low, high in cases:
-        options = {}
-        if low is not None:
-            options["low"] = low
-        if high is not None:
-            options["high"] = high
-        obs, _ = env.reset(seed=seed, options=options)
-        out.write(f"{seed},{'' if low is None else f64(low)},{'' if high is None else f64(high)},"
-                  f"{mc_state_fields(env, obs)}\n")
-    env.close()
-    return out.getvalue()
+# low / high: the bounds of the initial position.
+MC_OPTION_CASES = [(7, -0.7, -0.5), (8, None, -0.55), (9, -1.2, None), (10, -0.3, -0.3), (11, -1.2, 0.6),
+                   (12, 0.4, 0.5), (13, None, None)]  # the last: options present but empty (both defaults)
 
 
 def mc_policy_pump(gain, noise):
@@ -332,40 +268,6 @@ def mc_episode_specs():
     ]
 
 
-def record_mc_episodes() -> tuple[str, str]:
-    index = io.StringIO()
-    index.write(f"# gymnasium 1.4.0 {MC_ID} episodes, one row each; see data/reference/README.md\n")
-    index.write("episode,kind,seed,low,high,set_position,set_velocity,steps,action_dtype\n")
-    steps = io.StringIO()
-    steps.write(f"# gymnasium 1.4.0 {MC_ID} transitions; t=0 is the reset; see data/reference/README.md\n")
-    steps.write(f"episode,t,action,reward,{MC_STATE_HEADER},terminated,truncated\n")
-    envs = {}  # one environment per action dtype, as the C++ port has the dtype as a constructor argument
-    for ep, (kind, seed, options, init, policy, n, dtype) in enumerate(mc_episode_specs()):
-        env = envs.setdefault(np.dtype(dtype).name, gym.make(MC_ID))
-        rng = np.random.default_rng(20_000 + ep)
-        obs, _ = env.reset(seed=seed, options=options)
-        if init is not None:
-            env.unwrapped.state = np.array(init, dtype=np.float32)
-            obs = np.array(env.unwrapped.state, dtype=np.float32)
-        low = "" if options is None else f64(options["low"])
-        high = "" if options is None else f64(options["high"])
-        sp = "" if init is None else f64(init[0])
-        sv = "" if init is None else f64(init[1])
-        index.write(f"{ep},{kind},{'' if seed is None else seed},{low},{high},{sp},{sv},{n},{np.dtype(dtype).name}\n")
-        steps.write(f"{ep},0,nan,nan,{mc_state_fields(env, obs)},0,0\n")
-        # Stepping on after termination or truncation is allowed (gymnasium does not stop).
-        for t in range(n):
-            u = np.array([policy(rng, t, env.unwrapped.state)], dtype=dtype)
-            obs, reward, terminated, truncated, _ = env.step(u)
-            steps.write(f"{ep},{t + 1},{f64(u[0])},{f64(reward)},{mc_state_fields(env, obs)},"
-                        f"{int(terminated)},{int(truncated)}\n")
-            if terminated and kind != "past_goal":
-                break  # the index's step count is fixed up afterwards (fix_step_counts)
-    for env in envs.values():
-        env.close()
-    return index.getvalue(), steps.getvalue()
-
-
 def summarise_mc(steps_csv: str) -> dict:
     rows = [line.split(",") for line in steps_csv.splitlines() if line and not line.startswith(("#", "episode"))]
     moves = [r for r in rows if r[1] != "0"]
@@ -378,49 +280,105 @@ def summarise_mc(steps_csv: str) -> dict:
             "velocity_clipped": sum(1 for r in moves if abs(np.float32(r[7])) == np.float32(0.07))}
 
 
-def fix_step_counts(index_csv: str, steps_csv: str) -> str:
-    """The index's `steps` column as recorded (an episode that terminated stopped early)."""
-    counts = {}
-    for line in steps_csv.splitlines():
-        if line and not line.startswith(("#", "episode")):
-            ep, t = line.split(",")[:2]
-            counts[ep] = int(t)
-    out = []
-    for line in index_csv.splitlines():
-        if line and not line.startswith(("#", "episode")):
-            fields = line.split(",")
-            fields[7] = str(counts[fields[0]])
-            line = ",".join(fields)
-        out.append(line)
-    return "\n".join(out) + "\n"
+# --------------------------------------------------------------------------------------
+# Episodes (every environment).
+class EpisodeFormat:
+    """How one environment's episodes are recorded and described."""
+
+    def __init__(self, env_id, option_keys, set_columns, state_header, set_state_dtype, get_obs, rng_base,
+                 param_column=None, steps_past_termination=()):
+        self.env_id = env_id
+        self.option_keys = option_keys          # the two reset-option keys
+        self.set_columns = set_columns          # the two columns of a set state
+        self.state_header = state_header        # state and observation columns
+        self.set_state_dtype = set_state_dtype  # env.unwrapped.state's dtype when it is set
+        self.get_obs = get_obs                  # the observation of a set state
+        self.rng_base = rng_base                # the policies' generator: default_rng(rng_base + episode)
+        self.param_column = param_column        # a constructor argument's column (Pendulum's g), or None
+        self.steps_past_termination = steps_past_termination  # kinds that step on after termination
+
+
+def record_episodes(fmt: EpisodeFormat, specs) -> tuple[str, str]:
+    """Each spec: (kind, seed or None, options or None, initial state or None, policy, steps,
+    action dtype, constructor argument or None). One environment object per constructor
+    argument and action dtype, reused in order (seed None: reset() continues its stream).
+    An episode stops at its first termination unless its kind steps past it; the index row
+    holds the steps actually recorded."""
+    index = io.StringIO()
+    index.write(f"# gymnasium 1.4.0 {fmt.env_id} episodes, one row each; see data/reference/README.md\n")
+    param_header = "" if fmt.param_column is None else f",{fmt.param_column}"
+    index.write(f"episode,kind,seed,{','.join(fmt.option_keys)},{','.join(fmt.set_columns)},steps,action_dtype"
+                f"{param_header}\n")
+    steps = io.StringIO()
+    steps.write(f"# gymnasium 1.4.0 {fmt.env_id} transitions; t=0 is the reset; see data/reference/README.md\n")
+    steps.write(f"episode,t,action,reward,{fmt.state_header},terminated,truncated\n")
+    envs = {}
+    for ep, (kind, seed, options, init, policy, n, dtype, param) in enumerate(specs):
+        key = (param, np.dtype(dtype).name if fmt.param_column is None else None)
+        if key not in envs:
+            envs[key] = gym.make(fmt.env_id) if param is None else gym.make(fmt.env_id, g=param)
+        env = envs[key]
+        rng = np.random.default_rng(fmt.rng_base + ep)
+        obs, _ = env.reset(seed=seed, options=options)
+        if init is not None:
+            env.unwrapped.state = np.array(init, dtype=fmt.set_state_dtype)
+            obs = fmt.get_obs(env)
+        steps.write(f"{ep},0,nan,nan,{state_fields(env, obs)},0,0\n")
+        recorded = 0
+        for t in range(n):
+            u = np.array([policy(rng, t, env.unwrapped.state)], dtype=dtype)
+            obs, reward, terminated, truncated, _ = env.step(u)
+            assert isinstance(reward, (float, np.floating))
+            recorded += 1
+            # The action is written as the double the C++ test feeds (exact for float32).
+            steps.write(f"{ep},{t + 1},{f64(u[0])},{f64(reward)},{state_fields(env, obs)},"
+                        f"{int(terminated)},{int(truncated)}\n")
+            if terminated and kind not in fmt.steps_past_termination:
+                break
+        texts = ["" if options is None else f64(options[k]) for k in fmt.option_keys]
+        texts += ["" if init is None else f64(v) for v in init or (None, None)]
+        param_text = "" if fmt.param_column is None else f",{f64(param)}"
+        index.write(f"{ep},{kind},{'' if seed is None else seed},{','.join(texts)},{recorded},"
+                    f"{np.dtype(dtype).name}{param_text}\n")
+    for env in envs.values():
+        env.close()
+    return index.getvalue(), steps.getvalue()
+
+
+PENDULUM_EPISODES = EpisodeFormat(PENDULUM_ID, ("x_init", "y_init"), ("set_theta", "set_theta_dot"),
+                                  PENDULUM_STATE_HEADER, np.float64, lambda env: env.unwrapped._get_obs(), 10_000,
+                                  param_column="g")
+MC_EPISODES = EpisodeFormat(MC_ID, ("low", "high"), ("set_position", "set_velocity"), MC_STATE_HEADER, np.float32,
+                            lambda env: np.array(env.unwrapped.state, dtype=np.float32), 20_000,
+                            steps_past_termination=("past_goal",))
 
 
 # --------------------------------------------------------------------------------------
 def pendulum_files() -> dict:
-    index, steps = record_pendulum_episodes()
+    index, steps = record_episodes(PENDULUM_EPISODES, pendulum_episode_specs())
     stats = summarise_pendulum(steps)
     assert stats["velocity_clipped"] >= 50, stats
     assert stats["saturated_actions"] >= 200, stats
     print("pendulum:", stats)
     return {
         "numpy_pcg64.csv": record_rng(),
-        "pendulum_resets.csv": record_pendulum_resets(),
-        "pendulum_reset_options.csv": record_pendulum_reset_options(),
+        "pendulum_resets.csv": record_resets(PENDULUM_ID, RESET_SEEDS, PENDULUM_STATE_HEADER),
+        "pendulum_reset_options.csv": record_reset_options(PENDULUM_ID, ("x_init", "y_init"), PENDULUM_OPTION_CASES,
+                                                           PENDULUM_STATE_HEADER),
         "pendulum_episodes.csv": index,
         "pendulum_steps.csv": steps,
     }
 
 
 def mountain_car_files() -> dict:
-    index, steps = record_mc_episodes()
-    index = fix_step_counts(index, steps)
+    index, steps = record_episodes(MC_EPISODES, [spec + (None,) for spec in mc_episode_specs()])
     stats = summarise_mc(steps)
     for key in ("terminated_rows", "truncated_rows", "out_of_bound_actions", "left_wall_stops", "velocity_clipped"):
         assert stats[key] >= 5, stats
     print("mountain_car:", stats)
     return {
-        "mountain_car_resets.csv": record_mc_resets(),
-        "mountain_car_reset_options.csv": record_mc_reset_options(),
+        "mountain_car_resets.csv": record_resets(MC_ID, MC_RESET_SEEDS, MC_STATE_HEADER),
+        "mountain_car_reset_options.csv": record_reset_options(MC_ID, ("low", "high"), MC_OPTION_CASES, MC_STATE_HEADER),
         "mountain_car_episodes.csv": index,
         "mountain_car_steps.csv": steps,
     }

@@ -15,6 +15,7 @@
 #include "pggpm/io/rng_record.hpp"
 
 #include "pggpm/envs/environment.hpp"
+#include "pggpm/envs/mountain_car.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/envs/step_result.hpp"
 

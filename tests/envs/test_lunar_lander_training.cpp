@@ -10,6 +10,7 @@
 #include "pggpm/envs/lunar_lander.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
+#include "small_training.hpp"
 
 namespace pggpm::rl {
 namespace {
@@ -17,25 +18,8 @@ namespace {
 using envs::LunarLander;
 using Loop = TrainingLoop<LunarLander>;
 
-/// rl::lunar_lander_config() shrunk to a few seconds: tiny networks, a short warm-up,
-/// small GP budgets, fits every 100 steps.
-LoopConfig small_lander_config() {
-  LoopConfig c = lunar_lander_config();
-  c.agent.actor_hidden = {16};
-  c.agent.critic_hidden = {16};
-  c.agent.batch_size = 16;
-  c.training.warmup_steps = 100;
-  c.training.eval_episodes = 1;
-  c.training.eval_interval_steps = 0;
-  c.training.replay_capacity = 5000;
-  c.augmentation.model_buffer_size = 100;
-  c.augmentation.rollout_batch = 8;
-  c.augmentation.imaginary_capacity = 5000;
-  c.model.transition.budget = 60;
-  c.model.reward.budget = 60;
-  c.model.hyperparameter_subset = 60;
-  return c;
-}
+/// rl::lunar_lander_config() shrunk to a few seconds (small_training.hpp).
+LoopConfig small_lander_config() { return test::shrunk_to_seconds(lunar_lander_config()); }
 
 TEST(LunarLanderTraining, KnownRewardIsTheTransitionRewardOfTheImaginedTransitions) {
   LoopConfig c = small_lander_config();
@@ -45,28 +29,15 @@ TEST(LunarLanderTraining, KnownRewardIsTheTransitionRewardOfTheImaginedTransitio
   while (loop.env_steps() < 400) loop.run_episode();
   const ReplayBuffer<float>& imagined = loop.augmentation()->imaginary_replay();
   ASSERT_GT(imagined.size(), 0);
-  for (Eigen::Index i = 0; i < imagined.size(); ++i) {
-    LunarLander::Observation s, next;
-    LunarLander::Action a;
-    for (int k = 0; k < LunarLander::kObservationDim; ++k) {
-      s[k] = imagined.observation(i)[k];
-      next[k] = imagined.next_observation(i)[k];
-    }
-    for (int k = 0; k < LunarLander::kActionDim; ++k) a[k] = imagined.action(i)[k];
+  test::for_each_transition<LunarLander>(imagined, [&](Eigen::Index i, const auto& s, const auto& a, const auto& next) {
     ASSERT_EQ(imagined.reward(i), static_cast<float>(LunarLander::transition_reward(s, a, next))) << i;
-  }
+  });
 }
 
 TEST(LunarLanderTraining, PGGPMImaginesValidObservationsAndIsDeterministic) {
   const LoopConfig c = small_lander_config();
   Loop a(LunarLander(), LunarLander(), c, 5), b(LunarLander(), LunarLander(), c, 5);
-  EpisodeRecord ra, rb;
-  while (a.env_steps() < 600) {
-    ra = a.run_episode();
-    rb = b.run_episode();
-    ASSERT_EQ(ra.train_return, rb.train_return);
-    ASSERT_EQ(ra.evaluation.mean, rb.evaluation.mean);
-  }
+  const EpisodeRecord ra = test::run_alike(a, b, 600);
   ASSERT_NE(a.augmentation(), nullptr);
   EXPECT_GE(ra.model_fits, 2u);
   EXPECT_GT(ra.imaginary_samples, 0u);

@@ -167,20 +167,6 @@ TEST(MountainCar, VelocityAndPositionAreClipped) {
   EXPECT_TRUE(r.terminated);
 }
 
-TEST(MountainCar, TruncatesAt999StepsWithoutTerminating) {
-  MountainCarContinuous env;
-  env.reset(77);
-  for (int t = 1; t <= 1005; ++t) {
-    const auto r = env.step(action(0.0));  // no force: the car swings in the valley
-    EXPECT_FALSE(r.terminated) << t;
-    EXPECT_EQ(r.truncated, t >= 999) << t;
-    EXPECT_EQ(env.elapsed_steps(), t);
-  }
-  env.reset();
-  EXPECT_EQ(env.elapsed_steps(), 0);
-  EXPECT_FALSE(env.step(action(0.0)).truncated);
-}
-
 TEST(MountainCar, SetStateRoundsToFloat32AndLeavesTheGeneratorAlone) {
   MountainCarContinuous a, b;
   a.reset(11);

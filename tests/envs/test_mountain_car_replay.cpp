@@ -5,7 +5,7 @@
 // unseeded resets), resets with low/high options, and 27 episodes with float64 and float32
 // actions (random inside and outside [−1, 1], energy pumping to the goal, the left wall and
 // the velocity clip from set states, stepping past the goal and past the time limit); and
-// the contract's seeding and checkpoint tests. Everything bit for bit: state, observation,
+// the shared seeding, checkpoint, bad-action and time-limit tests. Everything bit for bit: state, observation,
 // reward, flags.
 #include "pggpm/envs/mountain_car.hpp"
 
@@ -62,21 +62,12 @@ struct MountainCarSpec {
   static MountainCarContinuous::Action action_at(int t) {
     return MountainCarContinuous::Action::Constant(1.3 * std::sin(0.11 * t));
   }
+  // No force: the car swings in the valley and never reaches the goal.
+  static MountainCarContinuous::Action idle_action() { return MountainCarContinuous::Action::Constant(0.0); }
 };
 
-}  // namespace
-
-// The suite's own namespace: gtest instantiates a suite where it was declared.
-namespace pggpm::test::gymnasium {
-INSTANTIATE_TYPED_TEST_SUITE_P(MountainCar, GymnasiumEnvironment, MountainCarSpec);
-}  // namespace pggpm::test::gymnasium
-
-namespace {
-
 TEST(MountainCarReplay, ResetsOfSeeds0To199AndTheirContinuationsAreExact) {
-  const auto seeds = gym::replay_resets<MountainCarSpec>("mountain_car_resets.csv");
-  EXPECT_EQ(seeds.size(), 200u);
-  EXPECT_EQ(*seeds.rbegin(), 199u);
+  gym::expect_resets_of_seeds<MountainCarSpec>("mountain_car_resets.csv", 200);
 }
 
 TEST(MountainCarReplay, ResetsWithOptionsAreExact) {
@@ -121,3 +112,5 @@ TEST(MountainCarReplay, HooksAgreeWithEveryRecordedTransition) {
 }
 
 }  // namespace
+
+PGGPM_GYMNASIUM_ENVIRONMENT_TESTS(MountainCar, MountainCarSpec);

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "pggpm/envs/mountain_car.hpp"
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
+#include "small_training.hpp"
 
 namespace pggpm::rl {
 namespace {
@@ -34,25 +36,12 @@ TEST(MountainCarPreset, IsTheDocumentedStartingConfiguration) {
   EXPECT_EQ(c.model.input_low.size(), MountainCarContinuous::kObservationDim + MountainCarContinuous::kActionDim);
 }
 
-/// The preset shrunk to seconds: tiny networks, a short warm-up, small GP budgets, fits
-/// every 100 steps, long imagined branches so that some reach the goal.
+/// The preset shrunk to seconds (small_training.hpp), with ten-step imagined branches and
+/// two updates per real step.
 LoopConfig small_config() {
-  LoopConfig c = mountain_car_config();
-  c.agent.actor_hidden = {16};
-  c.agent.critic_hidden = {16};
-  c.agent.batch_size = 16;
-  c.training.warmup_steps = 100;
+  LoopConfig c = test::shrunk_to_seconds(mountain_car_config());
   c.training.model_updates_per_step = 2;
-  c.training.eval_episodes = 1;
-  c.training.eval_interval_steps = 0;
-  c.training.replay_capacity = 5000;
-  c.augmentation.model_buffer_size = 100;
-  c.augmentation.rollout_batch = 8;
   c.augmentation.rollout.horizon = 10;
-  c.augmentation.imaginary_capacity = 20000;
-  c.model.transition.budget = 60;
-  c.model.reward.budget = 60;
-  c.model.hyperparameter_subset = 60;
   return c;
 }
 
@@ -60,13 +49,7 @@ TEST(MountainCarTraining, ImaginedTransitionsUseTheKnownRewardTheGoalAndTheBox) 
   const LoopConfig c = small_config();
   Loop a(MountainCarContinuous(), MountainCarContinuous(), c, 3),
       b(MountainCarContinuous(), MountainCarContinuous(), c, 3);
-  EpisodeRecord ra, rb;
-  while (a.env_steps() < 1500) {
-    ra = a.run_episode();
-    rb = b.run_episode();
-    ASSERT_EQ(ra.train_return, rb.train_return);
-    ASSERT_EQ(ra.evaluation.mean, rb.evaluation.mean);
-  }
+  const EpisodeRecord ra = test::run_alike(a, b, 1500);
   EXPECT_EQ(a.agent().save(), b.agent().save());
   ASSERT_NE(a.augmentation(), nullptr);
   EXPECT_GE(ra.model_fits, 2u);
@@ -75,18 +58,16 @@ TEST(MountainCarTraining, ImaginedTransitionsUseTheKnownRewardTheGoalAndTheBox) 
   const double lo = static_cast<float>(MountainCarContinuous::kMinPosition);
   const double hi = static_cast<float>(MountainCarContinuous::kMaxPosition);
   const double vmax = static_cast<float>(MountainCarContinuous::kMaxSpeed);
-  for (Eigen::Index i = 0; i < imagined.size(); ++i) {
-    MountainCarContinuous::Observation s, next;
-    MountainCarContinuous::Action u;
-    for (int k = 0; k < MountainCarContinuous::kObservationDim; ++k) {
-      s[k] = imagined.observation(i)[k];
-      next[k] = imagined.next_observation(i)[k];
-    }
-    u[0] = imagined.action(i)[0];
-    ASSERT_EQ(imagined.reward(i), static_cast<float>(MountainCarContinuous::transition_reward(s, u, next))) << i;
+  int terminal = 0;
+  test::for_each_transition<MountainCarContinuous>(imagined, [&](Eigen::Index i, const auto& s, const auto& a,
+                                                                 const auto& next) {
+    ASSERT_EQ(imagined.reward(i), static_cast<float>(MountainCarContinuous::transition_reward(s, a, next))) << i;
     ASSERT_EQ(imagined.terminated(i), MountainCarContinuous::terminal_observation(next)) << i;
     ASSERT_TRUE(next[0] >= lo && next[0] <= hi && std::fabs(next[1]) <= vmax) << i;
-  }
+    terminal += imagined.terminated(i) ? 1 : 0;
+  });
+  std::printf("[ imagined ] %lld transitions, %d of them terminal (at the goal)\n",
+              static_cast<long long>(imagined.size()), terminal);
 }
 
 }  // namespace

@@ -152,22 +152,6 @@ TEST(Pendulum, AngleNormalizeUsesTheFlooredModulo) {
 }
 
 // ----------------------------------------------------------------------------------------
-// Time limit.
-TEST(Pendulum, TruncatesAt200StepsAndNeverTerminates) {
-  Pendulum env;
-  env.reset(7);
-  for (int t = 1; t <= 205; ++t) {
-    const auto r = env.step(action(2.0));
-    EXPECT_FALSE(r.terminated) << t;
-    EXPECT_EQ(r.truncated, t >= 200) << t;
-    EXPECT_EQ(env.elapsed_steps(), t);
-  }
-  env.reset();
-  EXPECT_EQ(env.elapsed_steps(), 0);
-  EXPECT_FALSE(env.step(action(0.0)).truncated);
-}
-
-// ----------------------------------------------------------------------------------------
 // Bad input (non-finite actions: the shared suite in test_pendulum_replay.cpp).
 TEST(Pendulum, StepBeforeResetIsRejected) {
   Pendulum env;

@@ -3,7 +3,8 @@
 // data/reference/ (see its README), through the shared harness (gymnasium_fixture.hpp): the
 // reset states of seeds 0..99 (each followed by two unseeded resets), resets with
 // x_init/y_init options, and 30 episodes (random, saturated and velocity-clipping actions,
-// set states, other g, float32 actions); and the contract's seeding and checkpoint tests.
+// set states, other g, float32 actions); and the shared seeding, checkpoint, bad-action
+// and time-limit tests.
 //
 // Tolerances: resets exact; with double actions states and rewards within 1e-9 and
 // observations equal up to float32 rounding (one float32 ulp, which a 1e-9 state difference
@@ -55,21 +56,11 @@ struct PendulumSpec {
     if (std::fabs(steps.f64(row, "theta_dot")) == Pendulum::kMaxSpeed) ++stats.counts["velocity clipped"];
   }
   static Pendulum::Action action_at(int t) { return Pendulum::Action::Constant(2.5 * std::sin(0.37 * t)); }
+  static Pendulum::Action idle_action() { return Pendulum::Action::Constant(2.0); }  // Pendulum never terminates
 };
 
-}  // namespace
-
-// The suite's own namespace: gtest instantiates a suite where it was declared.
-namespace pggpm::test::gymnasium {
-INSTANTIATE_TYPED_TEST_SUITE_P(Pendulum, GymnasiumEnvironment, PendulumSpec);
-}  // namespace pggpm::test::gymnasium
-
-namespace {
-
 TEST(PendulumReplay, ResetsOfSeeds0To99AndTheirContinuationsAreExact) {
-  const auto seeds = gym::replay_resets<PendulumSpec>("pendulum_resets.csv");
-  EXPECT_EQ(seeds.size(), 100u);
-  EXPECT_EQ(*seeds.rbegin(), 99u);
+  gym::expect_resets_of_seeds<PendulumSpec>("pendulum_resets.csv", 100);
 }
 
 TEST(PendulumReplay, ResetsWithOptionsAreExact) {
@@ -91,3 +82,5 @@ TEST(PendulumReplay, EpisodesMatchGymnasium) {
 }
 
 }  // namespace
+
+PGGPM_GYMNASIUM_ENVIRONMENT_TESTS(Pendulum, PendulumSpec);

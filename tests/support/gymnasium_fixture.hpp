@@ -23,6 +23,11 @@
 //       tallies what the fixture exercises, into stats.counts
 //   static typename Env::Action action_at(int t);  a deterministic action sequence
 //                                                  (the seeding and checkpoint tests)
+//   static typename Env::Action idle_action();     an action under which an episode never
+//                                                  terminates (the time-limit test)
+//
+// A test program runs the shared suite with PGGPM_GYMNASIUM_ENVIRONMENT_TESTS(Name, Spec);
+// at namespace scope.
 //
 // Resets are compared exactly (state and observation); episodes within the Spec's
 // tolerance, observation entries always float32 values, flags and step counts exactly.
@@ -117,6 +122,15 @@ std::set<std::uint64_t> replay_resets(const std::string& file) {
   return seeds;
 }
 
+/// Replays a resets file and checks that it holds exactly the seeds 0 .. n − 1.
+template <class Spec>
+void expect_resets_of_seeds(const std::string& file, std::uint64_t n) {
+  const std::set<std::uint64_t> seeds = replay_resets<Spec>(file);
+  EXPECT_EQ(seeds.size(), n) << file;
+  ASSERT_FALSE(seeds.empty()) << file;
+  EXPECT_EQ(*seeds.rbegin(), n - 1) << file;
+}
+
 /// Replays `<episodes>` (one row per episode: `episode`, `kind`, `seed` (empty: reset()
 /// continuing the stream), `steps`, `action_dtype`, and what the Spec reads) against
 /// `<steps>` (per episode a reset row t = 0, then one row per transition: the action
@@ -199,6 +213,15 @@ ReplayStats replay_episodes(const std::string& episodes_file, const std::string&
 // instantiates it with `INSTANTIATE_TYPED_TEST_SUITE_P(Name, GymnasiumEnvironment, Spec);`.
 template <class Spec>
 class GymnasiumEnvironment : public ::testing::Test {};
+
+inline constexpr char kCheckpointTag[] = "GYMF";
+/// The record env.save() writes.
+template <class Env>
+std::string checkpoint_of(const Env& env) {
+  io::BinaryWriter w(kCheckpointTag, 1);
+  env.save(w);
+  return w.finish();
+}
 TYPED_TEST_SUITE_P(GymnasiumEnvironment);
 
 TYPED_TEST_P(GymnasiumEnvironment, UnseededFirstResetIsDeterministicAndEqualsTheDefaultSeed) {
@@ -238,12 +261,10 @@ TYPED_TEST_P(GymnasiumEnvironment, SaveLoadRestoresEverythingBitForBit) {
   Env env;
   env.reset(2024);
   for (int t = 0; t < 37; ++t) env.step(TypeParam::action_at(t));
-  io::BinaryWriter w("GYMF", 1);
-  env.save(w);
-  const std::string record = w.finish();
+  const std::string record = checkpoint_of(env);
 
   Env restored;
-  io::BinaryReader r(record, "GYMF", 1, "environment checkpoint");
+  io::BinaryReader r(record, kCheckpointTag, 1, "environment checkpoint");
   restored.load(r);
   r.expect_end();
   EXPECT_EQ(restored.state(), env.state());
@@ -267,13 +288,28 @@ TYPED_TEST_P(GymnasiumEnvironment, LoadRejectsATruncatedRecordAndChangesNothing)
   Env env;
   env.reset(1);
   const auto before = env.state();
-  io::BinaryWriter w("GYMF", 1);
+  io::BinaryWriter w(kCheckpointTag, 1);
   w.pod(10.0);
   w.pod(0.5);  // the rest is missing
   const std::string record = w.finish();
-  io::BinaryReader r(record, "GYMF", 1, "environment checkpoint");
+  io::BinaryReader r(record, kCheckpointTag, 1, "environment checkpoint");
   EXPECT_THROW(env.load(r), pggpm::Error);
   EXPECT_EQ(env.state(), before);
+}
+
+TYPED_TEST_P(GymnasiumEnvironment, TruncatesAtTheTimeLimitWithoutTerminating) {
+  using Env = typename TypeParam::Env;
+  Env env;
+  env.reset(7);
+  for (int t = 1; t <= Env::kMaxEpisodeSteps + 5; ++t) {
+    const auto r = env.step(TypeParam::idle_action());
+    EXPECT_FALSE(r.terminated) << t;
+    EXPECT_EQ(r.truncated, t >= Env::kMaxEpisodeSteps) << t;  // and stays so, as gymnasium's TimeLimit
+    EXPECT_EQ(env.elapsed_steps(), t);
+  }
+  env.reset();
+  EXPECT_EQ(env.elapsed_steps(), 0);
+  EXPECT_FALSE(env.step(TypeParam::idle_action()).truncated);
 }
 
 TYPED_TEST_P(GymnasiumEnvironment, NonFiniteActionsAreRejectedAndTheStateIsUntouched) {
@@ -301,6 +337,15 @@ TYPED_TEST_P(GymnasiumEnvironment, NonFiniteActionsAreRejectedAndTheStateIsUntou
 REGISTER_TYPED_TEST_SUITE_P(GymnasiumEnvironment, UnseededFirstResetIsDeterministicAndEqualsTheDefaultSeed,
                             ReseedingRestartsTheStream, StepsDoNotConsumeTheGenerator,
                             NonFiniteActionsAreRejectedAndTheStateIsUntouched, SaveLoadRestoresEverythingBitForBit,
-                            LoadRejectsATruncatedRecordAndChangesNothing);
+                            LoadRejectsATruncatedRecordAndChangesNothing, TruncatesAtTheTimeLimitWithoutTerminating);
 
 }  // namespace pggpm::test::gymnasium
+
+/// Runs the shared suite for Spec (a type at global or anonymous-namespace scope), its tests
+/// named Name/GymnasiumEnvironment/0.<test>: gtest instantiates a suite in the namespace
+/// that declared it.
+#define PGGPM_GYMNASIUM_ENVIRONMENT_TESTS(Name, Spec)                 \
+  namespace pggpm::test::gymnasium {                                  \
+  INSTANTIATE_TYPED_TEST_SUITE_P(Name, GymnasiumEnvironment, ::Spec); \
+  }                                                                   \
+  static_assert(true, "")
