@@ -10,15 +10,14 @@
 //   BM_Reference_Memcpy64KiB      copying 64 KiB (a plain memory-bandwidth reference).
 // Run: build/<dir>/bench/bench_lunar_lander --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // gymnasium's figures for the same three things, taken at the same time (both in CPU time):
-//   .venv/bin/python tools/time_gymnasium_lunar_lander.py
+//   .venv/bin/python tools/time_gymnasium.py --env lunar_lander
 // perf: 80 % of a step is Box2D's b2RevoluteJoint::SolveVelocityConstraints (180 velocity
 // iterations over the two leg joints, which gymnasium prescribes).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
-#include <cstring>
-#include <vector>
 
+#include "env_bench.hpp"
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/lunar_lander.hpp"
 
@@ -51,27 +50,9 @@ void BM_LunarLanderStep(benchmark::State& state, bool heuristic) {
 BENCHMARK_CAPTURE(BM_LunarLanderStep, random, false);
 BENCHMARK_CAPTURE(BM_LunarLanderStep, heuristic, true);
 
-void BM_LunarLanderReset(benchmark::State& state) {
-  LunarLander env;
-  std::uint64_t seed = 0;
-  for (auto _ : state) {
-    LunarLander::Observation obs = env.reset(seed++);
-    benchmark::DoNotOptimize(obs);
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-BENCHMARK(BM_LunarLanderReset);
+using pggpm::bench::BM_SeededReset;
+BENCHMARK_TEMPLATE(BM_SeededReset, LunarLander)->Name("BM_LunarLanderReset");
 
-void BM_Reference_Memcpy64KiB(benchmark::State& state) {
-  std::vector<char> from(64 * 1024, 1), to(64 * 1024);
-  for (auto _ : state) {
-    std::memcpy(to.data(), from.data(), from.size());
-    benchmark::DoNotOptimize(to.data());
-    benchmark::ClobberMemory();
-    from[0] = static_cast<char>(from[0] + 1);
-  }
-  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(from.size()));
-}
-BENCHMARK(BM_Reference_Memcpy64KiB);
+BENCHMARK(pggpm::bench::BM_Reference_Memcpy64KiB)->Name("BM_Reference_Memcpy64KiB");
 
 }  // namespace
