@@ -103,6 +103,27 @@ if(PGGPM_BUILD_BOX2D)
   add_subdirectory(src)
 endif()
 
+# The Python package's compiled module (python/, pggpm._core): on by default only where a
+# Python with its headers and nanobind is found (`pip install .` turns it on through
+# pyproject.toml); the C++ library, its tests and apps never need Python.
+set(_pggpm_python_default OFF)
+if(PGGPM_IS_TOP_LEVEL AND NOT CMAKE_CROSSCOMPILING AND NOT DEFINED PGGPM_BUILD_PYTHON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                    OUTPUT_VARIABLE _pggpm_nanobind_dir OUTPUT_STRIP_TRAILING_WHITESPACE
+                    RESULT_VARIABLE _pggpm_nanobind_rc ERROR_QUIET)
+    if(_pggpm_nanobind_rc EQUAL 0 AND EXISTS "${_pggpm_nanobind_dir}")
+      set(_pggpm_python_default ON)
+    endif()
+  endif()
+endif()
+option(PGGPM_BUILD_PYTHON "Build the Python package's module pggpm._core (python/; needs nanobind)"
+       ${_pggpm_python_default})
+if(PGGPM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(PGGPM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

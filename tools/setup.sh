@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # Installs what pggpm needs on a Debian 12 machine (only what is missing).
 #   tools/setup.sh            C++ toolchain and libraries (build + tests)
-#   tools/setup.sh --python   also a virtualenv in .venv with tools/requirements.txt (plots)
+#   tools/setup.sh --python   also a virtualenv in .venv with tools/requirements.txt (plots,
+#                             fixtures, the Python package's build and tests)
 #   tools/setup.sh --fuzz     also clang 14 and its libFuzzer runtime (tools/fuzz.sh)
 # As root it runs apt-get itself; otherwise it prints the exact command to run and stops.
 set -euo pipefail
@@ -31,7 +32,7 @@ packages=(
 want_python=0
 for arg in "$@"; do
   case "$arg" in
-    --python) want_python=1; packages+=(python3 python3-venv python3-pip) ;;
+    --python) want_python=1; packages+=(python3 python3-venv python3-pip python3-dev) ;;
     --fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;  # tools/fuzz.sh
   esac
 done
@@ -42,8 +43,10 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
-# A python3 outside Debian's (pyenv, conda) that already has venv is fine too.
-if (( want_python )) && command -v python3 >/dev/null && python3 -c 'import venv, ensurepip' 2>/dev/null; then
+# A python3 outside Debian's (pyenv, conda) that already has venv and its C headers (the
+# Python package's build needs Python.h) is fine too.
+if (( want_python )) && command -v python3 >/dev/null && python3 -c 'import venv, ensurepip, os, sysconfig
+assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' 2>/dev/null; then
   filtered=()
   for p in "${missing[@]}"; do [[ "$p" == python3* ]] || filtered+=("$p"); done
   missing=("${filtered[@]+"${filtered[@]}"}")

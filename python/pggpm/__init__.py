@@ -1,0 +1,21 @@
+# SPDX-License-Identifier: MIT
+"""pggpm from Python: the library's gymnasium-exact environments (registered with
+gymnasium on import), its sparse online GP on NumPy arrays and its trained policies.
+The library itself is C++ (include/pggpm/); this package is its binding (docs/python.md).
+
+    import gymnasium, pggpm
+    env = gymnasium.make("pggpm/Pendulum-v1")
+    gp = pggpm.SparseOnlineGP(state_dim=3, action_dim=1, length_scales=[0.8, 0.8, 3, 3])
+"""
+
+from . import _core
+from .envs import LunarLanderContinuousEnv, PendulumEnv, register
+from .gp import SparseOnlineGP, fit_hyperparameters
+from .policy import FrozenPolicy
+
+__version__ = _core.__version__
+
+register()
+
+__all__ = ["FrozenPolicy", "LunarLanderContinuousEnv", "PendulumEnv", "SparseOnlineGP", "fit_hyperparameters",
+           "__version__"]

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// What the binding files share: the ndarray aliases and the conversions between NumPy
+// arrays and the library's Eigen types. Array shapes and dtypes are checked in the
+// Python layer (python/pggpm/_arrays.py) before they get here; these helpers check
+// sizes again, so a direct call into pggpm._core with a wrong shape raises ValueError
+// too, never reads out of bounds.
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstring>
+#include <string>
+
+namespace pggpm::python {
+
+namespace nb = nanobind;
+
+/// A read-only C-contiguous float64 array of any shape, converted by nanobind if needed.
+using InF64 = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
+/// The same for float32 (observations for a policy).
+using InF32 = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
+
+/// A new NumPy array that owns `count` elements of T (uninitialised), with the given shape.
+template <class T>
+nb::ndarray<nb::numpy, T> new_array(std::initializer_list<std::size_t> shape) {
+  std::size_t count = 1;
+  for (std::size_t s : shape) count *= s;
+  T* data = new T[count > 0 ? count : 1];
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return nb::ndarray<nb::numpy, T>(data, shape.size(), shape.begin(), owner);
+}
+
+/// Raises ValueError (through pggpm::Error's translator) unless `ok`.
+[[noreturn]] inline void value_error(const std::string& message) { throw nb::value_error(message.c_str()); }
+
+inline void expect_size(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    value_error(std::string(what) + ": expected " + std::to_string(want) + " values, got " + std::to_string(got));
+}
+
+/// The rows of a C-contiguous (n, d) array as the columns of a d × n Eigen matrix (no copy).
+inline Eigen::Map<const Eigen::MatrixXd> columns(const InF64& a, std::size_t d, const char* what) {
+  std::size_t n = 1;
+  if (a.ndim() == 2) {
+    n = a.shape(0);
+    expect_size(a.shape(1), d, what);
+  } else if (a.ndim() == 1) {
+    expect_size(a.shape(0), d, what);
+  } else {
+    value_error(std::string(what) + ": expected a 1- or 2-dimensional array, got " + std::to_string(a.ndim()) +
+                " dimensions");
+  }
+  return Eigen::Map<const Eigen::MatrixXd>(a.data(), static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(n));
+}
+
+void bind_envs(nb::module_& m);
+void bind_vector_envs(nb::module_& m);
+void bind_gp(nb::module_& m);
+void bind_policy(nb::module_& m);
+
+}  // namespace pggpm::python
