@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The Python package's compiled module, pggpm._core (nanobind). Built by `pip install .`
 # through scikit-build-core (pyproject.toml), which installs it next to python/pggpm/.
-find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(Python 3.9 COMPONENTS Interpreter Development.Module NumPy REQUIRED)
 if(NOT nanobind_DIR)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_DIR RESULT_VARIABLE _pggpm_nb_rc)
@@ -9,8 +9,8 @@ endif()
 find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE
-  src/module.cpp src/envs.cpp src/gp.cpp src/policy.cpp)
-target_link_libraries(_core PRIVATE pggpm::pggpm)
+  src/module.cpp src/envs.cpp src/gp.cpp src/transition_reward_gp.cpp src/policy.cpp)
+target_link_libraries(_core PRIVATE pggpm::pggpm Python::NumPy)
 # The same code generation as the C++ build (GP predictions agree bit for bit with it).
 if(PGGPM_NATIVE)
   target_compile_options(_core PRIVATE -march=native)

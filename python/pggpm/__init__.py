@@ -11,11 +11,13 @@ The library itself is C++ (include/pggpm/); this package is its binding (docs/py
 from . import _core
 from .envs import LunarLanderContinuousEnv, PendulumEnv, register
 from .gp import SparseOnlineGP, fit_hyperparameters
+from .model import TransitionRewardGP
 from .policy import FrozenPolicy
 
 __version__ = _core.__version__
 
 register()
 
-__all__ = ["FrozenPolicy", "LunarLanderContinuousEnv", "PendulumEnv", "SparseOnlineGP", "fit_hyperparameters",
+__all__ = ["FrozenPolicy", "LunarLanderContinuousEnv", "PendulumEnv", "SparseOnlineGP", "TransitionRewardGP",
+           "fit_hyperparameters",
            "__version__"]

@@ -37,14 +37,9 @@ class _CoreEnv(gymnasium.Env):
         self.render_mode = None
         self._core = core
         self._step = core.step
-        self._action_size = core.action_dim
 
     def step(self, action):
-        try:
-            observation, reward, terminated, truncated = self._step(action)
-        except TypeError:  # not a float32/float64 array: check it and convert
-            observation, reward, terminated, truncated = self._step(
-                _arrays.vector(action, "action", self._action_size, finite=False))
+        observation, reward, terminated, truncated = self._step(action)
         return observation, reward, terminated, truncated, {}
 
     def save_state(self) -> bytes:

@@ -37,34 +37,35 @@ def _length_scales(value, input_dim):
     return [float(s) for s in scales]
 
 
+def core_config(input_dim: int, *, signal_variance: float = 1.0, length_scales=7.0, noise_variance: float = 1e-4,
+                jitter: float = 0.0, novelty_threshold: float = 1e-8, budget: int = 1000, mode: str = "robust",
+                non_novel: str = "project", budget_full: str = "stop", projected_residual: bool = False,
+                drift_check_interval: int = 500, drift_tolerance: float = 1e-9):
+    """gp::SparseOnlineGPConfig from keyword arguments, each checked (the C++ core checks
+    the ranges again, naming the field)."""
+    return _core.gp_config(
+        _arrays.finite_float(signal_variance, "signal_variance"), _length_scales(length_scales, input_dim),
+        _arrays.finite_float(noise_variance, "noise_variance"), _arrays.finite_float(jitter, "jitter"),
+        _arrays.finite_float(novelty_threshold, "novelty_threshold"), _arrays.positive_int(budget, "budget", 1, 100000),
+        _choice(mode, "mode", _MODES), _choice(non_novel, "non_novel", _NON_NOVEL),
+        _choice(budget_full, "budget_full", _BUDGET_FULL), bool(projected_residual),
+        _arrays.positive_int(drift_check_interval, "drift_check_interval", 0, 2**62),
+        _arrays.finite_float(drift_tolerance, "drift_tolerance"))
+
+
 class SparseOnlineGP:
     """A budgeted sparse online GP of ``output_dim`` outputs on x = [s; a].
 
-    Keyword arguments are gp::SparseOnlineGPConfig's fields (their meaning and defaults:
+    Keyword arguments are gp::SparseOnlineGPConfig's fields (core_config below lists them) (their meaning and defaults:
     include/pggpm/gp/sparse_online_gp_config.hpp); mode "robust" is the Cholesky form,
     "paper" the paper's recursive inverse.
     """
 
-    def __init__(self, state_dim: int, action_dim: int, output_dim: int | None = None, *,
-                 signal_variance: float = 1.0, length_scales=7.0, noise_variance: float = 1e-4,
-                 jitter: float = 0.0, novelty_threshold: float = 1e-8, budget: int = 1000,
-                 mode: str = "robust", non_novel: str = "project", budget_full: str = "stop",
-                 projected_residual: bool = False, drift_check_interval: int = 500,
-                 drift_tolerance: float = 1e-9):
+    def __init__(self, state_dim: int, action_dim: int, output_dim: int | None = None, **config):
         state_dim = _arrays.positive_int(state_dim, "state_dim", 1, 100000)
         action_dim = _arrays.positive_int(action_dim, "action_dim", 0, 100000)
         output_dim = state_dim if output_dim is None else _arrays.positive_int(output_dim, "output_dim", 1, 100000)
-        config = _core.gp_config(
-            _arrays.finite_float(signal_variance, "signal_variance"),
-            _length_scales(length_scales, state_dim + action_dim),
-            _arrays.finite_float(noise_variance, "noise_variance"),
-            _arrays.finite_float(jitter, "jitter"),
-            _arrays.finite_float(novelty_threshold, "novelty_threshold"),
-            _arrays.positive_int(budget, "budget", 1, 100000),
-            _choice(mode, "mode", _MODES), _choice(non_novel, "non_novel", _NON_NOVEL),
-            _choice(budget_full, "budget_full", _BUDGET_FULL), bool(projected_residual),
-            _arrays.positive_int(drift_check_interval, "drift_check_interval", 0, 2**62),
-            _arrays.finite_float(drift_tolerance, "drift_tolerance"))
+        config = core_config(state_dim + action_dim, **config)
         self._gp = _core.SparseOnlineGP(config, state_dim, action_dim, output_dim)
 
     @classmethod
@@ -119,6 +120,13 @@ class SparseOnlineGP:
         single = np.ndim(X) == 1
         mean, variance = self._gp.predict(_arrays.batch(X, "X", self.input_dim))
         return (mean[0], float(variance[0])) if single else (mean, variance)
+
+    def predict_mean(self, X):
+        """The predictive mean only, (n, output_dim) (or (output_dim,) for one input):
+        O(m(d + D)) per input against predict()'s O(m²)."""
+        single = np.ndim(X) == 1
+        mean = self._gp.predict_mean(_arrays.batch(X, "X", self.input_dim))
+        return mean[0] if single else mean
 
     # -- records ----------------------------------------------------------------------
     def save(self) -> bytes:

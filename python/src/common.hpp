@@ -9,10 +9,19 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 
+// NumPy's C API, imported once by module.cpp (PGGPM_NUMPY_IMPORT) for every file.
+#define PY_ARRAY_UNIQUE_SYMBOL pggpm_numpy_api
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#ifndef PGGPM_NUMPY_IMPORT
+#define NO_IMPORT_ARRAY
+#endif
+#include <numpy/arrayobject.h>
+
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 namespace pggpm::python {
 
@@ -23,14 +32,32 @@ using InF64 = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
 /// The same for float32 (observations for a policy).
 using InF32 = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
 
-/// A new NumPy array that owns `count` elements of T (uninitialised), with the given shape.
+/// A new, uninitialised NumPy array of T (float, double or bool) and its data, made with
+/// NumPy's C API: about 0.1 µs, against about 1 µs for an nb::ndarray exported to NumPy,
+/// which matters for an environment step of 0.1 µs.
 template <class T>
-nb::ndarray<nb::numpy, T> new_array(std::initializer_list<std::size_t> shape) {
-  std::size_t count = 1;
-  for (std::size_t s : shape) count *= s;
-  T* data = new T[count > 0 ? count : 1];
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
-  return nb::ndarray<nb::numpy, T>(data, shape.size(), shape.begin(), owner);
+struct NewArray {
+  nb::object array;
+  T* data;
+};
+
+template <class T>
+constexpr int numpy_type() {
+  static_assert(std::is_same_v<T, float> || std::is_same_v<T, double> || std::is_same_v<T, bool>,
+                "float, double or bool");
+  if constexpr (std::is_same_v<T, float>) return NPY_FLOAT32;
+  if constexpr (std::is_same_v<T, double>) return NPY_FLOAT64;
+  return NPY_BOOL;
+}
+
+template <class T>
+NewArray<T> new_array(std::initializer_list<std::size_t> shape) {
+  npy_intp dims[4];
+  int nd = 0;
+  for (std::size_t s : shape) dims[nd++] = static_cast<npy_intp>(s);
+  PyObject* a = PyArray_SimpleNew(nd, dims, numpy_type<T>());
+  if (a == nullptr) throw nb::python_error();
+  return {nb::steal(a), static_cast<T*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(a)))};
 }
 
 /// Raises ValueError (through pggpm::Error's translator) unless `ok`.
@@ -59,6 +86,7 @@ inline Eigen::Map<const Eigen::MatrixXd> columns(const InF64& a, std::size_t d, 
 void bind_envs(nb::module_& m);
 void bind_vector_envs(nb::module_& m);
 void bind_gp(nb::module_& m);
+void bind_transition_reward_gp(nb::module_& m);
 void bind_policy(nb::module_& m);
 
 }  // namespace pggpm::python

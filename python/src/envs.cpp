@@ -15,8 +15,8 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
-#include <functional>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -35,25 +35,54 @@ namespace pggpm::python {
 namespace {
 
 template <class Env>
-nb::ndarray<nb::numpy, float> observation_array(const typename Env::Observation& o) {
+nb::object observation_array(const typename Env::Observation& o) {
   auto a = new_array<float>({static_cast<std::size_t>(Env::kObservationDim)});
-  for (int i = 0; i < Env::kObservationDim; ++i) a.data()[i] = static_cast<float>(o(i));
-  return a;
+  for (int i = 0; i < Env::kObservationDim; ++i) a.data[i] = static_cast<float>(o(i));
+  return a.array;
 }
 
-template <class Env, class T>
-typename Env::Action action_of(const nb::ndarray<const T, nb::c_contig, nb::device::cpu>& a, const char* env_name) {
-  if (a.size() != static_cast<std::size_t>(Env::kActionDim) || a.ndim() > 1)
+/// The action from any real array-like (an ndarray of float64 or float32 is read in place,
+/// anything else converted by NumPy): TypeError unless it holds real numbers, ValueError
+/// unless it has action_dim entries in at most one dimension.
+template <class Env>
+typename Env::Action action_of(nb::handle h, const char* env_name) {
+  PyArrayObject* array = nullptr;
+  nb::object converted;
+  const auto real = [](int type) {
+    return PyTypeNum_ISINTEGER(type) || PyTypeNum_ISFLOAT(type) || PyTypeNum_ISBOOL(type);
+  };
+  if (PyArray_Check(h.ptr()) && real(PyArray_TYPE(reinterpret_cast<PyArrayObject*>(h.ptr())))) {
+    array = reinterpret_cast<PyArrayObject*>(h.ptr());
+  } else if (!h.is_none() && !PyUnicode_Check(h.ptr()) && !PyBytes_Check(h.ptr()) && !PyArray_Check(h.ptr())) {
+    converted = nb::steal(PyArray_FROMANY(h.ptr(), NPY_FLOAT64, 0, 1, NPY_ARRAY_CARRAY));
+    if (!converted.is_valid()) PyErr_Clear();
+    else array = reinterpret_cast<PyArrayObject*>(converted.ptr());
+  }
+  if (array == nullptr)
+    throw nb::type_error(
+        (std::string(env_name) + ".step: the action must be an array of real numbers, got " + nb::inst_name(h).c_str())
+            .c_str());
+  if (PyArray_SIZE(array) != Env::kActionDim || PyArray_NDIM(array) > 1)
     value_error(std::string(env_name) + ".step: the action must have shape (" + std::to_string(Env::kActionDim) +
-                ",), got " + std::to_string(a.size()) + " values in " + std::to_string(a.ndim()) + " dimensions");
+                ",), got " + std::to_string(PyArray_SIZE(array)) + " values in " + std::to_string(PyArray_NDIM(array)) +
+                " dimensions");
   typename Env::Action action;
-  for (int i = 0; i < Env::kActionDim; ++i) action(i) = static_cast<double>(a.data()[i]);
+  const int type = PyArray_TYPE(array);
+  for (int i = 0; i < Env::kActionDim; ++i) {
+    const void* p = PyArray_NDIM(array) == 0 ? PyArray_DATA(array) : PyArray_GETPTR1(array, i);
+    if (type == NPY_FLOAT64) action(i) = *static_cast<const double*>(p);
+    else if (type == NPY_FLOAT32) action(i) = static_cast<double>(*static_cast<const float*>(p));
+    else {
+      nb::object item = nb::steal(PyArray_GETITEM(array, static_cast<const char*>(p)));
+      action(i) = PyFloat_AsDouble(item.ptr());
+    }
+  }
   return action;
 }
 
-template <class Env, class T>
-nb::tuple step(Env& env, const nb::ndarray<const T, nb::c_contig, nb::device::cpu>& a, const char* env_name) {
-  const auto r = env.step(action_of<Env>(a, env_name));
+template <class Env>
+nb::tuple step(Env& env, nb::handle action, const char* env_name) {
+  const auto r = env.step(action_of<Env>(action, env_name));
   return nb::make_tuple(observation_array<Env>(r.observation), r.reward, r.terminated, r.truncated);
 }
 
@@ -65,26 +94,24 @@ nb::class_<Env> bind_env(nb::module_& m, const char* cls, const char* name) {
       .def_ro_static("action_dim", &Env::kActionDim)
       .def_ro_static("max_episode_steps", &Env::kMaxEpisodeSteps)
       .def(
-          "step", [name](Env& e, const nb::ndarray<const double, nb::c_contig, nb::device::cpu>& a) {
-            return step(e, a, name);
-          },
-          nb::arg("action").noconvert())
-      .def(
-          "step", [name](Env& e, const nb::ndarray<const float, nb::c_contig, nb::device::cpu>& a) {
-            return step(e, a, name);
-          },
-          nb::arg("action").noconvert())
-      .def("step", [name](Env& e, const InF64& a) { return step(e, a, name); }, nb::arg("action"))
+          "step", [name](Env& e, nb::handle a) { return step(e, a, name); }, nb::arg("action").none())
       .def("observation", [](const Env& e) { return observation_array<Env>(e.observation()); })
       .def_prop_ro("elapsed_steps", &Env::elapsed_steps)
-      .def("action_low", [](const Env& e) { return std::vector<double>(e.action_low().data(), e.action_low().data() + Env::kActionDim); })
-      .def("action_high", [](const Env& e) { return std::vector<double>(e.action_high().data(), e.action_high().data() + Env::kActionDim); })
-      .def("save", [](const Env& e) {
-        io::BinaryWriter w("ENVS", 1);
-        e.save(w);
-        const std::string record = w.finish();
-        return nb::bytes(record.data(), record.size());
-      })
+      .def("action_low",
+           [](const Env& e) {
+             return std::vector<double>(e.action_low().data(), e.action_low().data() + Env::kActionDim);
+           })
+      .def("action_high",
+           [](const Env& e) {
+             return std::vector<double>(e.action_high().data(), e.action_high().data() + Env::kActionDim);
+           })
+      .def("save",
+           [](const Env& e) {
+             io::BinaryWriter w("ENVS", 1);
+             e.save(w);
+             const std::string record = w.finish();
+             return nb::bytes(record.data(), record.size());
+           })
       .def("load", [](Env& e, nb::bytes record) {
         io::BinaryReader r(std::string_view(record.c_str(), record.size()), "ENVS", 1, "environment state");
         e.load(r);
@@ -189,10 +216,10 @@ class VectorEnv {
 
   /// Resets every environment: environment i with seed + i when a seed is given
   /// (gymnasium's vector convention), else continuing its own stream.
-  nb::ndarray<nb::numpy, float> reset(std::optional<std::uint64_t> seed) {
+  nb::object reset(std::optional<std::uint64_t> seed) {
     const std::size_t n = envs_.size();
     auto obs = new_array<float>({n, static_cast<std::size_t>(kObs)});
-    float* out = obs.data();
+    float* out = obs.data;
     {
       nb::gil_scoped_release release;
       for_slices([&](std::size_t i) {
@@ -201,7 +228,7 @@ class VectorEnv {
         needs_reset_[i] = 0;
       });
     }
-    return obs;
+    return obs.array;
   }
 
   /// One step of every environment (actions: num_envs × action_dim). An environment whose
@@ -220,10 +247,10 @@ class VectorEnv {
     auto rewards = new_array<double>({n});
     auto terminated = new_array<bool>({n});
     auto truncated = new_array<bool>({n});
-    float* o = obs.data();
-    double* r = rewards.data();
-    bool* te = terminated.data();
-    bool* tr = truncated.data();
+    float* o = obs.data;
+    double* r = rewards.data;
+    bool* te = terminated.data;
+    bool* tr = truncated.data;
     {
       nb::gil_scoped_release release;
       for_slices([&](std::size_t i) {
@@ -242,7 +269,7 @@ class VectorEnv {
         needs_reset_[i] = (result.terminated || result.truncated) ? 1 : 0;
       });
     }
-    return nb::make_tuple(obs, rewards, terminated, truncated);
+    return nb::make_tuple(obs.array, rewards.array, terminated.array, truncated.array);
   }
 
  private:

@@ -52,18 +52,22 @@ gp::SparseOnlineGPConfig make_config(double signal_variance, const std::vector<d
                                      long long drift_check_interval, double drift_tolerance) {
   gp::SparseOnlineGPConfig c;
   c.kernel.signal_variance = signal_variance;
-  c.kernel.length_scales = Eigen::Map<const Eigen::VectorXd>(length_scales.data(),
-                                                             static_cast<Eigen::Index>(length_scales.size()));
+  c.kernel.length_scales =
+      Eigen::Map<const Eigen::VectorXd>(length_scales.data(), static_cast<Eigen::Index>(length_scales.size()));
   c.noise_variance = noise_variance;
   c.jitter = jitter;
   c.novelty_threshold = novelty_threshold;
   c.budget = budget;
-  c.mode = enum_of<gp::UpdateMode>(mode, {{"robust", gp::UpdateMode::kCholesky}, {"paper", gp::UpdateMode::kRecursiveInverse}},
-                                   "mode");
+  c.mode =
+      enum_of<gp::UpdateMode>(mode,
+                              {{"robust", gp::UpdateMode::kCholesky}, {"paper", gp::UpdateMode::kRecursiveInverse}},
+                              "mode");
   c.non_novel = enum_of<gp::NonNovelPolicy>(
       non_novel, {{"project", gp::NonNovelPolicy::kProject}, {"discard", gp::NonNovelPolicy::kDiscard}}, "non_novel");
-  c.budget_full = enum_of<gp::BudgetPolicy>(
-      budget_full, {{"stop", gp::BudgetPolicy::kStop}, {"replace", gp::BudgetPolicy::kReplace}}, "budget_full");
+  c.budget_full =
+      enum_of<gp::BudgetPolicy>(budget_full,
+                                {{"stop", gp::BudgetPolicy::kStop}, {"replace", gp::BudgetPolicy::kReplace}},
+                                "budget_full");
   c.projected_residual = projected_residual;
   c.drift_check_interval = drift_check_interval;
   c.drift_tolerance = drift_tolerance;
@@ -74,8 +78,8 @@ nb::dict config_dict(const GP& g) {
   const auto c = g.config();
   nb::dict d;
   d["signal_variance"] = c.kernel.signal_variance;
-  d["length_scales"] = std::vector<double>(c.kernel.length_scales.data(),
-                                           c.kernel.length_scales.data() + c.kernel.length_scales.size());
+  d["length_scales"] =
+      std::vector<double>(c.kernel.length_scales.data(), c.kernel.length_scales.data() + c.kernel.length_scales.size());
   d["noise_variance"] = c.noise_variance;
   d["jitter"] = c.jitter;
   d["novelty_threshold"] = c.novelty_threshold;
@@ -176,10 +180,21 @@ void bind_gp(nb::module_& m) {
             const auto D = static_cast<std::size_t>(g.output_dim());
             auto mean = new_array<double>({n, D});
             auto variance = new_array<double>({n});
-            Eigen::Map<Eigen::MatrixXd> M(mean.data(), g.output_dim(), X.cols());
-            Eigen::Map<Eigen::VectorXd> V(variance.data(), X.cols());
+            Eigen::Map<Eigen::MatrixXd> M(mean.data, g.output_dim(), X.cols());
+            Eigen::Map<Eigen::VectorXd> V(variance.data, X.cols());
             g.predict(X, M, V);
-            return nb::make_tuple(mean, variance);
+            return nb::make_tuple(mean.array, variance.array);
+          },
+          nb::arg("X"))
+      .def(
+          "predict_mean",
+          [](const GP& g, const InF64& xs) {
+            const auto X = columns(xs, static_cast<std::size_t>(g.input_dim()), "predict_mean: X");
+            auto mean =
+                new_array<double>({static_cast<std::size_t>(X.cols()), static_cast<std::size_t>(g.output_dim())});
+            Eigen::Map<Eigen::MatrixXd> M(mean.data, g.output_dim(), X.cols());
+            g.predict_mean(X, M);
+            return mean.array;
           },
           nb::arg("X"))
       .def("save",

@@ -34,8 +34,8 @@ void bind_policy(nb::module_& m) {
             if (observations.ndim() == 1) {
               expect_size(observations.shape(0), d, "act: observation");
               auto out = new_array<float>({a});
-              p.act(observations.data(), out.data());
-              return out;
+              p.act(observations.data(), out.data);
+              return out.array;
             }
             if (observations.ndim() != 2)
               value_error("act: expected one observation (" + std::to_string(d) + ",) or a batch (n, " +
@@ -43,8 +43,8 @@ void bind_policy(nb::module_& m) {
             expect_size(observations.shape(1), d, "act: observation");
             const std::size_t n = observations.shape(0);
             auto out = new_array<float>({n, a});
-            for (std::size_t i = 0; i < n; ++i) p.act(observations.data() + i * d, out.data() + i * a);
-            return out;
+            for (std::size_t i = 0; i < n; ++i) p.act(observations.data() + i * d, out.data + i * a);
+            return out.array;
           },
           nb::arg("observations"));
 }

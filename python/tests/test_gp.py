@@ -40,6 +40,7 @@ def test_training_and_prediction_equal_cpp_bit_for_bit(cpp_reference, tmp_path):
     assert (tmp_path / "cpp.sogp").read_bytes() == gp.save()  # the same posterior, byte for byte
     np.testing.assert_array_equal(mean, np.fromfile(tmp_path / "mean.f64").reshape(60, 3))
     np.testing.assert_array_equal(variance, np.fromfile(tmp_path / "var.f64"))
+    np.testing.assert_array_equal(gp.predict_mean(Q), mean)  # the mean does not depend on the variance
 
 
 def test_records_move_both_ways(cpp_reference, tmp_path):

@@ -55,7 +55,8 @@ void write_array(const std::string& path, const T* data, std::size_t count) {
 // The rows of a row-major (n, d) file as the columns of a d × n matrix.
 Eigen::MatrixXd columns(const std::string& path, Eigen::Index d) {
   const auto v = read_array<double>(path);
-  if (d < 1 || v.size() % static_cast<std::size_t>(d) != 0) throw std::runtime_error(path + ": not rows of " + std::to_string(d));
+  if (d < 1 || v.size() % static_cast<std::size_t>(d) != 0)
+    throw std::runtime_error(path + ": not rows of " + std::to_string(d));
   return Eigen::Map<const Eigen::MatrixXd>(v.data(), d, static_cast<Eigen::Index>(v.size()) / d);
 }
 
@@ -106,7 +107,8 @@ int run(const std::vector<std::string>& a) {
     auto policy = pggpm::nn::FrozenPolicy::from_record(pggpm::io::read_file(a[1]));
     if (!policy) throw std::runtime_error("the policy record was refused");
     const auto obs = read_array<float>(a[2]);
-    const auto d = static_cast<std::size_t>(policy->observation_dim()), k = static_cast<std::size_t>(policy->action_dim());
+    const auto d = static_cast<std::size_t>(policy->observation_dim()),
+               k = static_cast<std::size_t>(policy->action_dim());
     if (obs.size() % d != 0) throw std::runtime_error("observations are not rows of " + std::to_string(d));
     std::vector<float> actions(obs.size() / d * k);
     for (std::size_t i = 0; i < obs.size() / d; ++i) policy->act(obs.data() + i * d, actions.data() + i * k);

@@ -16,4 +16,6 @@ if ! cmp -s "$requirements" "$venv/requirements-sb3.txt"; then
   cp "$requirements" "$venv/requirements-sb3.txt"
 fi
 cd "$root"
+# The pggpm Python package too (learn --env pggpm/Pendulum-v1), built in its own tree.
+"$venv/bin/pip" install --quiet --disable-pip-version-check -C build-dir=build/python-peer "$root"
 exec "$venv/bin/python" tools/peer/sb3_ddpg_pendulum.py "$@"

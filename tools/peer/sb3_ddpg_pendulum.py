@@ -20,6 +20,10 @@ tools/peer/requirements-sb3.txt (torch is several GB: never in tools/requirement
           "never" ranks above every reached value) and a permutation p-value of the
           difference of medians. The same U test for each seed's mean evaluation over
           all its episodes (the area under the learning curve).
+          --env pggpm/Pendulum-v1 trains on pggpm's port through its Python package
+          (python/pggpm; run_sb3.sh installs it into .venv-peer), the same numbers as
+          gymnasium's under float64 actions (python/tests/test_envs.py):
+            bash tools/peer/run_sb3.sh learn --env pggpm/Pendulum-v1 --seeds 0 --episodes 10
   record  one SB3 DDPG update on a fixed batch of 64 Pendulum transitions, from SB3's own
           initial networks (seed 0; 16-16 hidden units, the settings above otherwise): the
           networks before, the batch, the networks after (data/reference/sb3_ddpg_update.csv).
@@ -31,14 +35,21 @@ import sys
 import numpy as np
 
 
-def make_model(seed, noise_sigma, learning_starts=200, net_arch=(128, 128)):
+def make_env(env_id):
     import gymnasium as gym
+
+    if env_id.startswith("pggpm/"):
+        import pggpm  # noqa: F401  (registers pggpm/Pendulum-v1: the Python package, pip install .)
+    return gym.make(env_id)
+
+
+def make_model(seed, noise_sigma, learning_starts=200, net_arch=(128, 128), env_id="Pendulum-v1"):
     import torch
     from stable_baselines3 import DDPG
     from stable_baselines3.common.noise import NormalActionNoise
 
     torch.set_num_threads(1)
-    env = gym.make("Pendulum-v1")
+    env = make_env(env_id)
     noise = NormalActionNoise(mean=np.zeros(1), sigma=noise_sigma * np.ones(1)) if noise_sigma > 0 else None
     return DDPG(
         "MlpPolicy",
@@ -82,8 +93,8 @@ def learn(args):
 
     per_episode, per_seed = [], []
     for seed in args.seeds:
-        model = make_model(seed, args.noise_sigma)
-        eval_envs = [gym.make("Pendulum-v1") for _ in range(args.eval_episodes)]
+        model = make_model(seed, args.noise_sigma, env_id=args.env)
+        eval_envs = [make_env(args.env) for _ in range(args.eval_episodes)]
         curve = []
 
         class EvalAfterEpisode(BaseCallback):
@@ -257,6 +268,8 @@ def main():
     lp = sub.add_parser("learn")
     lp.add_argument("--seeds", type=parse_seeds, default=list(range(10)), help="seed list as train_pendulum's: 0-29, 1,3,5")
     lp.add_argument("--episodes", type=int, default=30)
+    lp.add_argument("--env", default="Pendulum-v1",
+                    help="gymnasium's Pendulum-v1 or pggpm's gymnasium-exact port, pggpm/Pendulum-v1")
     lp.add_argument("--noise_sigma", type=float, default=0.1)
     lp.add_argument("--eval_episodes", type=int, default=20)
     lp.add_argument("--threshold", type=float, default=-200)
