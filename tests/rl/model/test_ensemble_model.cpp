@@ -294,9 +294,7 @@ TEST(EnsembleModel, BadSettingsAndInputsAreRefusedByName) {
   Eigen::RowVectorXd none(0);
   test::expect_error([&] { m.predict(obs, act, next, none, none, none); }, {"batch of 5, at most 4"});
   test::expect_error(
-      [&] {
-        m.add(Eigen::Vector2d(std::nan(""), 0), Eigen::Matrix<double, 1, 1>(0), 0, Eigen::Vector2d(0, 0));
-      },
+      [&] { m.add(Eigen::Vector2d(std::nan(""), 0), Eigen::Matrix<double, 1, 1>(0), 0, Eigen::Vector2d(0, 0)); },
       {"NaN"});
 }
 

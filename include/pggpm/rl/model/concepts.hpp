@@ -30,7 +30,9 @@
 //   std::string save() const;  void load(std::string_view record);
 //
 // ModelAugmentation never asks predict() for more than its rollout_batch columns.
-// GPRolloutModel (gp_rollout_model.hpp) is the GP model of the paper in this form.
+// GPRolloutModel (gp_rollout_model.hpp) is the GP model of the paper in this form;
+// EnsembleModel (ensemble_model.hpp), an ensemble of probabilistic networks, is another
+// (its basis sizes are its stored transitions, and relearn_if_due() is its training).
 
 #include <Eigen/Core>
 #include <string_view>
@@ -69,9 +71,10 @@ template <class M>
 struct has_relearn<M, std::void_t<decltype(std::declval<M&>().relearn_if_due())>> : std::true_type {};
 }  // namespace detail
 
-/// True when a fittable model can also re-learn its own hyper-parameters
-/// (`relearn_if_due()`, as GPRolloutModel can): the model part calls it after each fit,
-/// so the cost falls at fit time, not inside the next prediction.
+/// True when a fittable model has a learning step of its own, `relearn_if_due()`
+/// (GPRolloutModel: its hyper-parameters; EnsembleModel: its networks' training): the
+/// model part calls it after each fit, so the cost falls at fit time, not inside the next
+/// prediction.
 template <class M>
 inline constexpr bool has_relearn_v = detail::has_relearn<M>::value;
 

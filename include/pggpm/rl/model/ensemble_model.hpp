@@ -73,17 +73,17 @@ enum class EnsembleVariance : std::uint8_t {
 /// The ensemble's settings (docs/spec.md §5.5). Defaults: MBPO's optimiser and batch, two
 /// 200-unit ReLU layers (MBPO uses four with swish), PETS's log-variance bounds.
 struct EnsembleModelConfig {
-  int members = 5;                      ///< M (PETS: 5; MBPO: 7)
+  int members = 5;                       ///< M (PETS: 5; MBPO: 7)
   std::vector<int> hidden = {200, 200};  ///< hidden layer widths
   nn::Activation activation = nn::Activation::kReLU;
   nn::AdamConfig optimizer{1e-3, 0.9, 0.999, 1e-8, 0.0, 0.0};  ///< MBPO: Adam, 1e-3
-  int batch_size = 256;                  ///< MBPO's
-  int train_steps = 200;                 ///< Adam steps per member at each training
-  std::int64_t min_points = 64;          ///< no training from fewer stored transitions
-  std::int64_t capacity = 100000;        ///< stored transitions (a ring: the oldest go first)
-  double min_log_variance = -10.0;       ///< lo, standardised units (PETS's initial bound)
-  double max_log_variance = 0.5;         ///< hi, standardised units (PETS's initial bound)
-  double min_std = 1e-6;                 ///< floor of every standardisation σ
+  int batch_size = 256;                                        ///< MBPO's
+  int train_steps = 200;                                       ///< Adam steps per member at each training
+  std::int64_t min_points = 64;                                ///< no training from fewer stored transitions
+  std::int64_t capacity = 100000;                              ///< stored transitions (a ring: the oldest go first)
+  double min_log_variance = -10.0;                             ///< lo, standardised units (PETS's initial bound)
+  double max_log_variance = 0.5;                               ///< hi, standardised units (PETS's initial bound)
+  double min_std = 1e-6;                                       ///< floor of every standardisation σ
   EnsemblePrediction prediction = EnsemblePrediction::kMean;
   EnsembleVariance variance = EnsembleVariance::kTotal;
   std::uint64_t seed = 0;  ///< members' and prediction streams
@@ -95,8 +95,8 @@ struct EnsembleModelConfig {
       PGGPM_ENSURE(h >= 1 && h <= 4096, "EnsembleModelConfig.hidden widths must be in [1, 4096] (got %d)", h);
     PGGPM_ENSURE(static_cast<unsigned>(activation) <= 2, "EnsembleModelConfig.activation: unknown value");
     optimizer.validate();
-    PGGPM_ENSURE(batch_size >= 1 && batch_size <= 65536, "EnsembleModelConfig.batch_size must be in [1, 65536] (got %d)",
-                 batch_size);
+    PGGPM_ENSURE(batch_size >= 1 && batch_size <= 65536,
+                 "EnsembleModelConfig.batch_size must be in [1, 65536] (got %d)", batch_size);
     PGGPM_ENSURE(train_steps >= 0 && train_steps <= 10000000,
                  "EnsembleModelConfig.train_steps must be in [0, 1e7] (got %d)", train_steps);
     PGGPM_ENSURE(min_points >= 1 && capacity >= min_points && capacity <= 100000000,
@@ -282,8 +282,8 @@ class EnsembleModel {
                  static_cast<long long>(y.cols()), static_cast<long long>(y.rows()), static_cast<long long>(n),
                  static_cast<long long>(batch_grad_.cols()));
     const auto out = net.forward(x);
-    const double loss = gaussian_nll(out, y, config_.min_log_variance, config_.max_log_variance,
-                                     batch_grad_.leftCols(n));
+    const double loss =
+        gaussian_nll(out, y, config_.min_log_variance, config_.max_log_variance, batch_grad_.leftCols(n));
     net.zero_gradient();
     net.backward(batch_grad_.leftCols(n), no_input_gradient_, true);
     return loss;
@@ -441,9 +441,9 @@ class EnsembleModel {
     r.matrix(in_std, kInputs, 1);
     r.matrix(out_mean, kOutputs, 1);
     r.matrix(out_std, kOutputs, 1);
-    PGGPM_ENSURE(stat_mean.allFinite() && stat_m2.allFinite() && (stat_m2.array() >= 0).all() &&
-                     in_mean.allFinite() && out_mean.allFinite() && in_std.allFinite() && out_std.allFinite() &&
-                     (in_std.array() > 0).all() && (out_std.array() > 0).all(),
+    PGGPM_ENSURE(stat_mean.allFinite() && stat_m2.allFinite() && (stat_m2.array() >= 0).all() && in_mean.allFinite() &&
+                     out_mean.allFinite() && in_std.allFinite() && out_std.allFinite() && (in_std.array() > 0).all() &&
+                     (out_std.array() > 0).all(),
                  "ensemble model: non-finite or negative statistics");
     std::vector<Network> nets;
     std::vector<nn::Adam<double>> optimizers;
