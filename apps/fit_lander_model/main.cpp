@@ -12,7 +12,9 @@
 // Each model is fitted on every training transition (rl::fit_on_episodes) and measured by
 // rl::k_step_errors (rl/model/model_accuracy.hpp): for each k in --horizons, the model fed
 // its own (projected) predictions and the real actions from every held-out state, split
-// into flight segments and segments with a leg contact (either flag set anywhere in them).
+// into flight segments, segments with a leg contact (either flag set anywhere in them) and
+// terminal ones (the last transition ends the episode: a crash, the lander off the screen
+// or at rest, whose ±100 reward the observations do not show).
 //
 //   fit_lander_model --out out/lander_model
 //
@@ -47,8 +49,15 @@ using envs::LunarLander;
 using Clock = std::chrono::steady_clock;
 
 constexpr int S = LunarLander::kObservationDim, A = LunarLander::kActionDim;
-constexpr const char* kEntries[S] = {"x", "y", "vx", "vy", "angle", "angular_velocity", "left_contact", "right_contact"};
-constexpr const char* kClasses[3] = {"flight", "contact", "all"};
+constexpr const char* kEntries[S] = {
+    "x", "y", "vx", "vy", "angle", "angular_velocity", "left_contact", "right_contact"};
+constexpr int kClassRows = rl::HorizonErrors::kClasses + 1;
+constexpr const char* kClasses[kClassRows] = {"flight", "contact", "terminal", "all"};
+
+// Row c of the tables: one class of rl::k_step_errors, or (last) all of them.
+rl::StepErrorSums sums(const rl::HorizonErrors& h, int c) {
+  return c < rl::HorizonErrors::kClasses ? h.by_class[c] : h.all();
+}
 
 // Source 0..L-1: the heuristic with noise σ = noise[i]; source L: uniform-random actions.
 std::vector<rl::RecordedEpisode> record(const std::vector<double>& noise, int episodes, std::uint64_t seed,
@@ -168,8 +177,8 @@ int fit(int argc, char** argv) {
   for (const ModelResult& r : results) {
     nlohmann::json& j = summary["models"][r.name];  // no wall times: the files are exact functions of the flags
     for (const rl::HorizonErrors& h : r.errors)
-      for (int c = 0; c < 3; ++c) {
-        const rl::StepErrorSums s = c < 2 ? h.by_class[c] : h.all();
+      for (int c = 0; c < kClassRows; ++c) {
+        const rl::StepErrorSums s = sums(h, c);
         const Eigen::VectorXd mse = s.mse(), nmse = s.normalised_mse();
         auto row = [&](const char* quantity, const char* entry, double v) {
           std::snprintf(line, sizeof line, "%s,%s,%d,%lld,%s,%s,%.9g\n", r.name.c_str(), kClasses[c], h.k,
@@ -208,20 +217,21 @@ int fit(int argc, char** argv) {
   for (const ModelResult& r : results)
     for (const rl::HorizonErrors& h : r.errors) {
       if (h.k != 1) continue;
-      for (int c = 0; c < 3; ++c) {
-        const rl::StepErrorSums s = c < 2 ? h.by_class[c] : h.all();
+      for (int c = 0; c < kClassRows; ++c) {
+        const rl::StepErrorSums s = sums(h, c);
         const Eigen::VectorXd mse = s.mse(), nmse = s.normalised_mse();
         std::printf("| %s | %s | %lld |", r.name.c_str(), kClasses[c], static_cast<long long>(s.count));
         for (int i = 0; i < S; ++i) std::printf(" %.2g (%.2g) |", mse[i], nmse[i]);
         std::printf(" %.3g (%.2g) | %.3g |\n", s.reward_mse(), s.reward_normalised_mse(), s.transition_reward_mse());
       }
     }
-  std::printf("\n| model | class | k | segments | mean MSE per entry | mean normalised MSE (x, y, vx, vy, angle, ω) |"
-              " reward MSE (normalised) | transition_reward MSE |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| model | class | k | segments | mean MSE per entry | mean normalised MSE (x, y, vx, vy, angle, ω) |"
+      " reward MSE (normalised) | transition_reward MSE |\n|---|---|---|---|---|---|---|---|\n");
   for (const ModelResult& r : results)
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < kClassRows; ++c)
       for (const rl::HorizonErrors& h : r.errors) {
-        const rl::StepErrorSums s = c < 2 ? h.by_class[c] : h.all();
+        const rl::StepErrorSums s = sums(h, c);
         std::printf("| %s | %s | %d | %lld | %.3g | %.3g | %.3g (%.2g) | %.3g |\n", r.name.c_str(), kClasses[c], h.k,
                     static_cast<long long>(s.count), s.mse().mean(), s.normalised_mse().head(6).mean(), s.reward_mse(),
                     s.reward_normalised_mse(), s.transition_reward_mse());

@@ -351,13 +351,9 @@ TEST(EnsembleModel, TrainingLoopWithTheEnsembleRunsAndResumesBitForBit) {
   c.augmentation.rollout_batch = 16;
   c.augmentation.rollout.horizon = 3;
   c.augmentation.rollout.known_reward = false;
-  EnsembleModelConfig e;
+  EnsembleModelConfig e = small_config(5);
   e.members = 2;
-  e.hidden = {16, 16};
-  e.batch_size = 32;
   e.train_steps = 30;
-  e.capacity = 2000;
-  e.seed = 5;
   auto make = [&] {
     return std::make_unique<EnsembleLoop>(envs::Pendulum(), envs::Pendulum(), c, 4, EnsembleModel<3, 1>(e, 16));
   };

@@ -47,6 +47,7 @@ TEST(ModelAccuracy, RecordsWholeEpisodes) {
   const auto e = episodes();
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0].length(), 200);  // Pendulum truncates at 200 steps
+  EXPECT_FALSE(e[0].terminated);
   EXPECT_EQ(e[0].observations.cols(), 201);
   Pendulum env;
   EXPECT_EQ(Eigen::Vector3d(e[1].observations.col(0)), env.reset(4));
@@ -87,6 +88,7 @@ TEST(ModelAccuracy, NoChangeModelErrorsAreTheHandComputedChanges) {
       EXPECT_NEAR(s.reward_mse(), rse[c] / n[c], 1e-9);
       EXPECT_TRUE(std::isnan(s.transition_reward_mse()));  // Pendulum has no transition_reward
     }
+    EXPECT_EQ(he.by_class[2].count, 0);  // Pendulum episodes are truncated, never terminated
     EXPECT_EQ(he.all().count, n[0] + n[1]);
   }
 }

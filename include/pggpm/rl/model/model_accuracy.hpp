@@ -15,8 +15,11 @@
 //                    compared with the real s_{t+k} (x_k − s_{t+k} per entry) and its
 //                    reward prediction at the k-th step with r_{t+k−1}; with
 //                    Env::transition_reward also that reward computed from
-//                    (x_{k−1}, a_{t+k−1}, x_k). A segment s_t..s_{t+k} is of class 1 when
-//                    `in_class` holds for any of its observations, else of class 0.
+//                    (x_{k−1}, a_{t+k−1}, x_k). A segment s_t..s_{t+k} whose last
+//                    transition ends a terminated episode is of class 2 (its reward holds
+//                    the termination's, which the observations need not show); any other
+//                    is of class 1 when `in_class` holds for any of its observations, else
+//                    of class 0.
 //
 // Each class keeps sums, so classes merge by addition; normalised errors divide an
 // entry's MSE by the variance, over the same segments, of the real change
@@ -36,10 +39,12 @@
 
 namespace pggpm::rl {
 
-/// One real episode: observations S×(T+1), actions A×T, rewards T.
+/// One real episode: observations S×(T+1), actions A×T, rewards T; whether its last
+/// transition terminated it (else it was truncated).
 struct RecordedEpisode {
   Eigen::MatrixXd observations, actions;
   Eigen::VectorXd rewards;
+  bool terminated = false;
   Eigen::Index length() const { return actions.cols(); }
 };
 
@@ -50,6 +55,7 @@ RecordedEpisode record_episode(Env& env, std::uint64_t seed, Pcg64& rng, Policy&
   std::vector<typename Env::Observation> obs;
   std::vector<typename Env::Action> act;
   std::vector<double> rew;
+  bool terminated = false;
   obs.push_back(env.reset(seed));
   for (;;) {
     const typename Env::Action a = policy(obs.back(), rng);
@@ -57,9 +63,11 @@ RecordedEpisode record_episode(Env& env, std::uint64_t seed, Pcg64& rng, Policy&
     act.push_back(a);
     rew.push_back(step.reward);
     obs.push_back(step.observation);
+    terminated = step.terminated;
     if (step.terminated || step.truncated) break;
   }
   RecordedEpisode e;
+  e.terminated = terminated;
   const auto t = static_cast<Eigen::Index>(act.size());
   e.observations.resize(Env::kObservationDim, t + 1);
   e.actions.resize(Env::kActionDim, t);
@@ -91,14 +99,16 @@ Eigen::Index fit_on_episodes(Model& model, const std::vector<RecordedEpisode>& e
 
 /// Sums of one class's errors at one horizon.
 struct StepErrorSums {
-  Eigen::Index count = 0;                                 ///< segments
+  Eigen::Index count = 0;                                ///< segments
   Eigen::VectorXd squared_error, change_sum, change_sq;  ///< per observation entry
   double reward_squared_error = 0, reward_sum = 0, reward_sq = 0;
   double transition_reward_squared_error = 0;  ///< the reward from Env::transition_reward
   bool has_transition_reward = false;
 
   explicit StepErrorSums(Eigen::Index s = 0)
-      : squared_error(Eigen::VectorXd::Zero(s)), change_sum(Eigen::VectorXd::Zero(s)), change_sq(Eigen::VectorXd::Zero(s)) {}
+      : squared_error(Eigen::VectorXd::Zero(s)),
+        change_sum(Eigen::VectorXd::Zero(s)),
+        change_sq(Eigen::VectorXd::Zero(s)) {}
 
   StepErrorSums& operator+=(const StepErrorSums& o) {
     count += o.count;
@@ -132,13 +142,15 @@ struct StepErrorSums {
   }
 };
 
-/// One horizon's errors: by class (0 and 1).
+/// One horizon's errors: by class (0, 1 and 2: terminal).
 struct HorizonErrors {
+  static constexpr int kClasses = 3;
   int k = 0;
-  StepErrorSums by_class[2];
+  StepErrorSums by_class[kClasses];
   StepErrorSums all() const {
     StepErrorSums s = by_class[0];
     s += by_class[1];
+    s += by_class[2];
     return s;
   }
 };
@@ -162,13 +174,13 @@ std::vector<HorizonErrors> k_step_errors(Model& model, const std::vector<Recorde
     PGGPM_ENSURE(k >= 1, "k_step_errors: horizons must be at least 1 (got %d)", k);
     HorizonErrors h;
     h.k = k;
-    h.by_class[0] = StepErrorSums(S);
-    h.by_class[1] = StepErrorSums(S);
+    for (StepErrorSums& s : h.by_class) s = StepErrorSums(S);
     starts.clear();
     for (std::size_t e = 0; e < episodes.size(); ++e)
       for (Eigen::Index t = 0; t + k <= episodes[e].length(); ++t) starts.emplace_back(e, t);
     for (std::size_t b = 0; b < starts.size(); b += static_cast<std::size_t>(batch)) {
-      const auto n = static_cast<Eigen::Index>(std::min<std::size_t>(static_cast<std::size_t>(batch), starts.size() - b));
+      const auto n =
+          static_cast<Eigen::Index>(std::min<std::size_t>(static_cast<std::size_t>(batch), starts.size() - b));
       for (Eigen::Index j = 0; j < n; ++j) {
         const auto& [e, t] = starts[b + static_cast<std::size_t>(j)];
         x.col(j) = episodes[e].observations.col(t);
@@ -179,8 +191,7 @@ std::vector<HorizonErrors> k_step_errors(Model& model, const std::vector<Recorde
           a.col(j) = episodes[e].actions.col(t + step);
         }
         const bool last = step + 1 == k;
-        model.predict(x.leftCols(n), a.leftCols(n), next.leftCols(n), none, last ? reward.head(n) : none.head(0),
-                      none);
+        model.predict(x.leftCols(n), a.leftCols(n), next.leftCols(n), none, last ? reward.head(n) : none.head(0), none);
         if constexpr (envs::has_observation_projection_v<Env>)
           if (project)
             for (Eigen::Index j = 0; j < n; ++j) {
@@ -193,8 +204,10 @@ std::vector<HorizonErrors> k_step_errors(Model& model, const std::vector<Recorde
             const auto& [e, t] = starts[b + static_cast<std::size_t>(j)];
             const RecordedEpisode& ep = episodes[e];
             bool c = false;
-            for (Eigen::Index i = t; i <= t + k && !c; ++i) c = in_class(typename Env::Observation(ep.observations.col(i)));
-            StepErrorSums& s = h.by_class[c ? 1 : 0];
+            for (Eigen::Index i = t; i <= t + k && !c; ++i)
+              c = in_class(typename Env::Observation(ep.observations.col(i)));
+            const bool terminal = ep.terminated && t + k == ep.length();
+            StepErrorSums& s = h.by_class[terminal ? 2 : c ? 1 : 0];
             const Eigen::VectorXd change = ep.observations.col(t + k) - ep.observations.col(t);
             s.squared_error += (next.col(j) - ep.observations.col(t + k)).cwiseAbs2();
             s.change_sum += change;
