@@ -289,6 +289,9 @@ TEST(EnsembleModel, BadSettingsAndInputsAreRefusedByName) {
   c = small_config();
   c.min_points = 5000;
   test::expect_error([&] { Small m(c); }, {"min_points"});
+  c = small_config();
+  c.train_steps = 0;
+  test::expect_error([&] { Small m(c); }, {"train_steps"});
   Small m(small_config(), 4);
   Eigen::MatrixXd obs(2, 5), act(1, 5), next(2, 5);
   Eigen::RowVectorXd none(0);
@@ -310,7 +313,7 @@ TEST(EnsembleModel, ResetForgetsTheDataAndTheNetworks) {
   EXPECT_FALSE(m.relearn_due());
 }
 
-TEST(EnsembleModel, PredictAndAddAllocateNothing) {
+TEST(EnsembleModel, PredictAddAndTrainingAllocateNothing) {
   for (EnsemblePrediction p : {EnsemblePrediction::kMean, EnsemblePrediction::kRandomMember}) {
     EnsembleModelConfig c = small_config();
     c.prediction = p;
@@ -327,7 +330,9 @@ TEST(EnsembleModel, PredictAndAddAllocateNothing) {
       m.predict(obs, act, next, nv, r, rv);
       m.predict(obs.leftCols(7), act.leftCols(7), next.leftCols(7), none, r.head(7), none);
       m.add(s, a, -1.0, s2);
+      EXPECT_TRUE(m.relearn_if_due());  // the training: forward, backward, Adam
     }
+    EXPECT_EQ(m.trainings(), 2u);
     EXPECT_TRUE(next.allFinite());
     EXPECT_TRUE((nv.array() > 0).all());
   }

@@ -33,7 +33,7 @@
 // Pcg64(seed, {0, m}) (its initialisation and its minibatches), the prediction stream
 // Pcg64(seed, {1}); same seed, same model, bit for bit. save()/load() ("ENSM" v1) keep
 // everything: networks, optimisers, streams, statistics, the stored transitions.
-// predict() allocates nothing for batches up to max_batch.
+// predict(), add() and the training allocate nothing (predict: for batches up to max_batch).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -97,8 +97,8 @@ struct EnsembleModelConfig {
     optimizer.validate();
     PGGPM_ENSURE(batch_size >= 1 && batch_size <= 65536,
                  "EnsembleModelConfig.batch_size must be in [1, 65536] (got %d)", batch_size);
-    PGGPM_ENSURE(train_steps >= 0 && train_steps <= 10000000,
-                 "EnsembleModelConfig.train_steps must be in [0, 1e7] (got %d)", train_steps);
+    PGGPM_ENSURE(train_steps >= 1 && train_steps <= 10000000,
+                 "EnsembleModelConfig.train_steps must be in [1, 1e7] (got %d)", train_steps);
     PGGPM_ENSURE(min_points >= 1 && capacity >= min_points && capacity <= 100000000,
                  "EnsembleModelConfig: need 1 <= min_points <= capacity <= 1e8 (got %lld, %lld)",
                  static_cast<long long>(min_points), static_cast<long long>(capacity));
@@ -229,9 +229,7 @@ class EnsembleModel {
   }
 
   /// True when a training is due: at least min_points stored and some new since the last.
-  bool relearn_due() const {
-    return data_.size() >= config_.min_points && seen_ > trained_at_ && config_.train_steps > 0;
-  }
+  bool relearn_due() const { return data_.size() >= config_.min_points && seen_ > trained_at_; }
 
   /// Trains when relearn_due(); returns whether it did.
   bool relearn_if_due() {
