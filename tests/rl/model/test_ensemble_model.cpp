@@ -57,6 +57,16 @@ void add_random(Small& model, int n, std::uint64_t seed) {
   }
 }
 
+// small_config() with prediction p, trained once on n random transitions.
+Small trained(EnsemblePrediction p, Eigen::Index max_batch, int n) {
+  EnsembleModelConfig c = small_config();
+  c.prediction = p;
+  Small m(c, max_batch);
+  add_random(m, n, 2);
+  m.relearn_if_due();
+  return m;
+}
+
 TEST(EnsembleModel, BoundedLogVarianceStaysInsideItsBoundsAndItsSlopeIsItsDerivative) {
   const double lo = -10, hi = 0.5;
   for (double rho : {-40.0, -12.0, -10.0, -3.0, 0.0, 0.4, 0.5, 2.0, 30.0}) {
@@ -199,14 +209,10 @@ TEST(EnsembleModel, SameSeedSameModelBitForBitAndAnotherSeedDiffers) {
 
 TEST(EnsembleModel, SaveLoadRoundTripsBitForBitAndTrainingContinuesIdentically) {
   for (EnsemblePrediction p : {EnsemblePrediction::kMean, EnsemblePrediction::kRandomMember}) {
-    EnsembleModelConfig c = small_config();
-    c.prediction = p;
-    Small a(c, 8);
-    add_random(a, 300, 2);
-    a.relearn_if_due();
+    Small a = trained(p, 8, 300);
     add_random(a, 50, 7);  // new transitions not trained on yet
     const std::string saved = a.save();
-    Small b(c, 8);
+    Small b(a.config(), 8);
     b.load(saved);
     EXPECT_EQ(b.save(), saved);
     Eigen::MatrixXd obs(2, 5), act(1, 5), na(2, 5), nb(2, 5);
@@ -315,11 +321,7 @@ TEST(EnsembleModel, ResetForgetsTheDataAndTheNetworks) {
 
 TEST(EnsembleModel, PredictAddAndTrainingAllocateNothing) {
   for (EnsemblePrediction p : {EnsemblePrediction::kMean, EnsemblePrediction::kRandomMember}) {
-    EnsembleModelConfig c = small_config();
-    c.prediction = p;
-    Small m(c, 64);
-    add_random(m, 100, 2);
-    m.relearn_if_due();
+    Small m = trained(p, 64, 100);
     Eigen::MatrixXd obs = Eigen::MatrixXd::Constant(2, 64, 0.1), act = Eigen::MatrixXd::Constant(1, 64, 0.2),
                     next(2, 64);
     Eigen::RowVectorXd nv(64), r(64), rv(64), none(0);
