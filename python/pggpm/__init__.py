@@ -9,7 +9,7 @@ The library itself is C++ (include/pggpm/); this package is its binding (docs/py
 """
 
 from . import _core
-from .envs import LunarLanderContinuousEnv, PendulumEnv, register
+from .envs import LunarLanderContinuousEnv, MountainCarContinuousEnv, PendulumEnv, register
 from .gp import SparseOnlineGP, fit_hyperparameters
 from .model import TransitionRewardGP
 from .policy import FrozenPolicy
@@ -18,6 +18,6 @@ __version__ = _core.__version__
 
 register()
 
-__all__ = ["FrozenPolicy", "LunarLanderContinuousEnv", "PendulumEnv", "SparseOnlineGP", "TransitionRewardGP",
+__all__ = ["FrozenPolicy", "LunarLanderContinuousEnv", "MountainCarContinuousEnv", "PendulumEnv", "SparseOnlineGP", "TransitionRewardGP",
            "fit_hyperparameters",
            "__version__"]

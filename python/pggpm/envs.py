@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 """pggpm's C++ environments as `gymnasium.Env` classes, registered on import of `pggpm`
-as ``pggpm/Pendulum-v1`` and ``pggpm/LunarLanderContinuous-v3``.
+as ``pggpm/Pendulum-v1``, ``pggpm/MountainCarContinuous-v0`` and
+``pggpm/LunarLanderContinuous-v3``.
 
 They are the library's gymnasium-exact ports (include/pggpm/envs/): under float64 actions
 ``pggpm/Pendulum-v1`` gives gymnasium's ``Pendulum-v1`` observations and rewards bit for
@@ -73,6 +74,31 @@ class PendulumEnv(_CoreEnv):
         return self._core.reset(seed, x_init, y_init), {}
 
 
+class MountainCarContinuousEnv(_CoreEnv):
+    """gymnasium 1.4.0 ``MountainCarContinuous-v0`` (include/pggpm/envs/mountain_car.hpp),
+    bit for bit for float32 and float64 action arrays alike (gymnasium's arithmetic differs
+    between the two; a list is read as float64)."""
+
+    def __init__(self, render_mode=None):
+        super().__init__(_core.MountainCarContinuous(), render_mode)
+        self.observation_space = spaces.Box(np.array([-1.2, -0.07], dtype=np.float32),
+                                            np.array([0.6, 0.07], dtype=np.float32), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        seed = _arrays.seed(seed)
+        super().reset(seed=seed)
+        low = high = None
+        if options:
+            unknown = set(options) - {"low", "high"}
+            if unknown:
+                raise ValueError(f"unknown reset option(s) {sorted(unknown)}: MountainCarContinuous-v0 takes low "
+                                 "and high")
+            low = None if options.get("low") is None else float(options["low"])
+            high = None if options.get("high") is None else float(options["high"])
+        return self._core.reset(seed, low, high), {}
+
+
 class LunarLanderContinuousEnv(_CoreEnv):
     """gymnasium 1.4.0 ``LunarLanderContinuous-v3`` on Box2D 2.4 (include/pggpm/envs/lunar_lander.hpp)."""
 
@@ -97,7 +123,8 @@ class LunarLanderContinuousEnv(_CoreEnv):
 
 def register() -> None:
     """Registers the environments with gymnasium (done on `import pggpm`)."""
-    specs = [("pggpm/Pendulum-v1", "PendulumEnv", "PendulumVectorEnv", 200)]
+    specs = [("pggpm/Pendulum-v1", "PendulumEnv", "PendulumVectorEnv", 200),
+             ("pggpm/MountainCarContinuous-v0", "MountainCarContinuousEnv", "MountainCarVectorEnv", 999)]
     if _core.has_box2d:
         specs.append(("pggpm/LunarLanderContinuous-v3", "LunarLanderContinuousEnv", "LunarLanderVectorEnv", 1000))
     for env_id, cls, vector_cls, steps in specs:

@@ -16,7 +16,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _arrays, _core
-from .envs import LunarLanderContinuousEnv, PendulumEnv
+from .envs import LunarLanderContinuousEnv, MountainCarContinuousEnv, PendulumEnv
 
 
 class _CoreVectorEnv(VectorEnv):
@@ -66,6 +66,14 @@ class PendulumVectorEnv(_CoreVectorEnv):
         if g != 10.0:
             raise ValueError("the vectorised Pendulum has gymnasium's default g = 10")
         super().__init__(PendulumEnv(), _core.PendulumVector, num_envs, threads, max_episode_steps, render_mode)
+
+
+class MountainCarVectorEnv(_CoreVectorEnv):
+    """The actions are read as float64 (gymnasium's arithmetic for float64 action arrays)."""
+
+    def __init__(self, num_envs: int = 1, threads: int = 1, max_episode_steps=None, render_mode=None):
+        super().__init__(MountainCarContinuousEnv(), _core.MountainCarVector, num_envs, threads, max_episode_steps,
+                         render_mode)
 
 
 class LunarLanderVectorEnv(_CoreVectorEnv):

@@ -26,6 +26,7 @@
 
 #include "common.hpp"
 #include "pggpm/envs/environment.hpp"
+#include "pggpm/envs/mountain_car.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #ifdef PGGPM_HAVE_BOX2D
 #include "pggpm/envs/lunar_lander.hpp"
@@ -45,7 +46,7 @@ nb::object observation_array(const typename Env::Observation& o) {
 /// anything else converted by NumPy): TypeError unless it holds real numbers, ValueError
 /// unless it has action_dim entries in at most one dimension.
 template <class Env>
-typename Env::Action action_of(nb::handle h, const char* env_name) {
+typename Env::Action action_of(nb::handle h, const char* env_name, bool* float32 = nullptr) {
   PyArrayObject* array = nullptr;
   nb::object converted;
   const auto real = [](int type) {
@@ -68,6 +69,7 @@ typename Env::Action action_of(nb::handle h, const char* env_name) {
                 " dimensions");
   typename Env::Action action;
   const int type = PyArray_TYPE(array);
+  if (float32 != nullptr) *float32 = type == NPY_FLOAT32;
   for (int i = 0; i < Env::kActionDim; ++i) {
     const void* p = PyArray_NDIM(array) == 0 ? PyArray_DATA(array) : PyArray_GETPTR1(array, i);
     if (type == NPY_FLOAT64) action(i) = *static_cast<const double*>(p);
@@ -82,7 +84,16 @@ typename Env::Action action_of(nb::handle h, const char* env_name) {
 
 template <class Env>
 nb::tuple step(Env& env, nb::handle action, const char* env_name) {
-  const auto r = env.step(action_of<Env>(action, env_name));
+  typename Env::Result r;
+  if constexpr (std::is_same_v<Env, envs::MountainCarContinuous>) {
+    // gymnasium's arithmetic differs between float32 and float64 action arrays: step as the
+    // array given (anything else is read as float64, as np.asarray reads Python floats).
+    bool float32 = false;
+    const auto a = action_of<Env>(action, env_name, &float32);
+    r = env.step(a, float32 ? envs::MountainCarActionDtype::kFloat32 : envs::MountainCarActionDtype::kFloat64);
+  } else {
+    r = env.step(action_of<Env>(action, env_name));
+  }
   return nb::make_tuple(observation_array<Env>(r.observation), r.reward, r.terminated, r.truncated);
 }
 
@@ -320,6 +331,18 @@ void bind_envs(nb::module_& m) {
           nb::arg("seed") = nb::none(), nb::arg("x_init") = nb::none(), nb::arg("y_init") = nb::none())
       .def("set_state", &envs::Pendulum::set_state, nb::arg("theta"), nb::arg("theta_dot"))
       .def("state", [](const envs::Pendulum& e) { return nb::make_tuple(e.state()(0), e.state()(1)); });
+  bind_env<envs::MountainCarContinuous>(m, "MountainCarContinuous", "MountainCarContinuous-v0")
+      .def(nb::init<>())
+      .def(
+          "reset",
+          [](envs::MountainCarContinuous& e, std::optional<std::uint64_t> seed, std::optional<double> low,
+             std::optional<double> high) {
+            envs::MountainCarResetOptions options;
+            options.low = low;
+            options.high = high;
+            return observation_array<envs::MountainCarContinuous>(e.reset(seed, options));
+          },
+          nb::arg("seed") = nb::none(), nb::arg("low") = nb::none(), nb::arg("high") = nb::none());
 #ifdef PGGPM_HAVE_BOX2D
   bind_env<envs::LunarLander>(m, "LunarLander", "LunarLanderContinuous-v3")
       .def(nb::init<double>(), nb::arg("gravity") = envs::LunarLander::kDefaultGravity)
@@ -337,6 +360,7 @@ void bind_envs(nb::module_& m) {
 
 void bind_vector_envs(nb::module_& m) {
   bind_vector_env<envs::Pendulum>(m, "PendulumVector");
+  bind_vector_env<envs::MountainCarContinuous>(m, "MountainCarVector");
 #ifdef PGGPM_HAVE_BOX2D
   bind_vector_env<envs::LunarLander>(m, "LunarLanderVector");
 #endif

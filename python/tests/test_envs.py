@@ -9,7 +9,7 @@ from gymnasium.utils.env_checker import check_env
 
 import pggpm
 
-ENV_IDS = ["pggpm/Pendulum-v1"] + (["pggpm/LunarLanderContinuous-v3"] if pggpm._core.has_box2d else [])
+ENV_IDS = ["pggpm/Pendulum-v1", "pggpm/MountainCarContinuous-v0"] + (["pggpm/LunarLanderContinuous-v3"] if pggpm._core.has_box2d else [])
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -33,6 +33,29 @@ def test_pendulum_equals_gymnasium_bit_for_bit_on_seeds_0_to_99():
             np.testing.assert_array_equal(r1[0], r2[0])
             assert r1[1] == r2[1] and r1[2] == r2[2] and r1[3] == r2[3]
         assert r1[3] and r2[3]  # both truncated at 200
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_mountain_car_equals_gymnasium_bit_for_bit_on_seeds_0_to_99(dtype):
+    ours, reference = gymnasium.make("pggpm/MountainCarContinuous-v0"), gymnasium.make("MountainCarContinuous-v0")
+    rng = np.random.default_rng(99)
+    ends = 0
+    for seed in range(100):
+        o1, _ = ours.reset(seed=seed)
+        o2, _ = reference.reset(seed=seed)
+        np.testing.assert_array_equal(o1, o2)
+        # pumping energy with noise (it reaches the goal on some seeds), a fifth beyond the bounds
+        for t in range(999):
+            push = np.sign(o2[1]) if o2[1] != 0 else 1.0
+            action = np.array([push * rng.uniform(0.5, 1.25) + rng.normal(0, 0.3)], dtype=dtype)
+            r1, r2 = ours.step(action), reference.step(action)
+            np.testing.assert_array_equal(r1[0], r2[0])
+            assert r1[1] == r2[1] and r1[2] == r2[2] and r1[3] == r2[3]
+            o2 = r2[0]
+            if r2[2] or r2[3]:
+                ends += r2[2]
+                break
+    assert ends > 10  # termination at the goal is covered, not only truncation
 
 
 def test_pendulum_unseeded_resets_continue_the_stream_like_gymnasium():

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import pggpm
-from pggpm.vector import LunarLanderVectorEnv, PendulumVectorEnv
+from pggpm.vector import LunarLanderVectorEnv, MountainCarVectorEnv, PendulumVectorEnv
 
-CASES = [("pggpm/Pendulum-v1", PendulumVectorEnv, 250)]
+CASES = [("pggpm/Pendulum-v1", PendulumVectorEnv, 250), ("pggpm/MountainCarContinuous-v0", MountainCarVectorEnv, 1100)]
 if pggpm._core.has_box2d:
     CASES.append(("pggpm/LunarLanderContinuous-v3", LunarLanderVectorEnv, 300))
 

@@ -284,6 +284,36 @@ TEST(MountainCar, StepBeforeResetIsRejected) {
   EXPECT_NO_THROW(env.step(action(0.0)));
 }
 
+TEST(MountainCar, StepWithAnActionDtypeEqualsAnEnvironmentOfThatDtype) {
+  // step(a, dtype) gives the arithmetic of an action array of that dtype, whatever the
+  // constructor's: the same states, rewards and flags as an environment made with it.
+  for (const auto dtype : {MountainCarActionDtype::kFloat32, MountainCarActionDtype::kFloat64}) {
+    MountainCarContinuous mixed(dtype == MountainCarActionDtype::kFloat32 ? MountainCarActionDtype::kFloat64
+                                                                          : MountainCarActionDtype::kFloat32);
+    MountainCarContinuous plain(dtype);
+    mixed.reset(5);
+    plain.reset(5);
+    bool differs_from_the_other_dtype = false;
+    MountainCarContinuous other(mixed.action_dtype());
+    other.reset(5);
+    for (int t = 0; t < 300; ++t) {
+      const MountainCarContinuous::Action a = MountainCarContinuous::Action::Constant(1.3 * std::sin(0.05 * t) + 0.01);
+      const auto m = mixed.step(a, dtype);
+      const auto p = plain.step(a);
+      const auto o = other.step(a);
+      ASSERT_EQ(m.observation(0), p.observation(0)) << t;
+      ASSERT_EQ(m.observation(1), p.observation(1)) << t;
+      ASSERT_EQ(m.reward, p.reward) << t;
+      ASSERT_EQ(m.terminated, p.terminated) << t;
+      differs_from_the_other_dtype |= o.reward != p.reward || o.observation != p.observation;
+    }
+    EXPECT_TRUE(differs_from_the_other_dtype);  // the dtype matters on this path
+  }
+  MountainCarContinuous env;
+  env.reset(0);
+  EXPECT_THROW(env.step(MountainCarContinuous::Action::Zero(), static_cast<MountainCarActionDtype>(7)), pggpm::Error);
+}
+
 TEST(MountainCar, LoadRejectsAnotherActionDtype) {
   MountainCarContinuous env(MountainCarActionDtype::kFloat32);
   env.reset(1);

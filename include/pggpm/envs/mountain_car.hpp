@@ -205,13 +205,19 @@ class MountainCarContinuous {
   /// One transition (gymnasium's step plus TimeLimit). Throws on an action gymnasium cannot
   /// take (header comment), leaving the state untouched. Stepping past the time limit or a
   /// termination is allowed, as in gymnasium: truncated stays true.
-  Result step(const Action& action) {
+  Result step(const Action& action) { return step(action, action_dtype_); }
+
+  /// step() for an action array of the given dtype, whatever the constructor's: for a caller
+  /// that knows each action's dtype (the Python binding, python/src/envs.cpp).
+  Result step(const Action& action, MountainCarActionDtype dtype) {
     using detail::NumpyKind;
     using detail::NumpyScalar;
     const double requested = action(0);
     PGGPM_ENSURE(std::isfinite(requested), "MountainCarContinuous::step: action must be finite, got %g", requested);
     PGGPM_ENSURE(has_state_, "MountainCarContinuous::step: call reset() or set_state() before step()");
-    const bool f32 = action_dtype_ == MountainCarActionDtype::kFloat32;
+    PGGPM_ENSURE(static_cast<unsigned>(dtype) <= 1, "MountainCarContinuous::step: unknown action dtype %u",
+                 static_cast<unsigned>(dtype));
+    const bool f32 = dtype == MountainCarActionDtype::kFloat32;
     const double a = f32 ? fp::round_to_float32(requested) : requested;  // np.array([a], dtype)
     PGGPM_ENSURE(std::isfinite(a), "MountainCarContinuous::step: action %g is beyond float32's range", requested);
     const double cost = action_cost(a);
