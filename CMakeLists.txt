@@ -69,6 +69,24 @@ if(PGGPM_LBFGSPP_INCLUDE_DIR)
   target_include_directories(pggpm SYSTEM INTERFACE $<BUILD_INTERFACE:${PGGPM_LBFGSPP_INCLUDE_DIR}>)
 endif()
 
+# The experiment layer (include/pggpm/experiment/: runs over seeds, their directory, CSV,
+# summary and checkpoints): pggpm::experiment adds nlohmann_json and Threads; the core
+# pggpm::pggpm stays Eigen-only. The tests and apps need it; a user build without
+# nlohmann_json simply has no experiment target.
+find_package(Threads QUIET)
+if(PGGPM_BUILD_TESTS OR PGGPM_BUILD_APPS)
+  find_package(nlohmann_json 3.11 REQUIRED)
+  find_package(Threads REQUIRED)
+else()
+  find_package(nlohmann_json 3.11 QUIET)
+endif()
+if(nlohmann_json_FOUND AND Threads_FOUND)
+  add_library(pggpm_experiment INTERFACE)
+  add_library(pggpm::experiment ALIAS pggpm_experiment)
+  set_target_properties(pggpm_experiment PROPERTIES EXPORT_NAME experiment)
+  target_link_libraries(pggpm_experiment INTERFACE pggpm nlohmann_json::nlohmann_json Threads::Threads)
+endif()
+
 # ---------------------------------------------------------------------------------------
 # Flags for our own executables only (never attached to the exported target).
 add_library(pggpm_build_flags INTERFACE)
@@ -123,7 +141,7 @@ option(PGGPM_HEADER_CHECK "Build pggpm_headers_selfcontained (each public header
 if(PGGPM_BUILD_TESTS AND PGGPM_HEADER_CHECK)
   include(cmake/pggpmHeaderCheck.cmake)
   pggpm_add_header_check(pggpm_headers_selfcontained ${CMAKE_CURRENT_SOURCE_DIR}/include
-                         pggpm::pggpm pggpm_build_flags)
+                         pggpm::pggpm pggpm::experiment pggpm_build_flags)
 endif()
 
 # ---------------------------------------------------------------------------------------
@@ -133,6 +151,13 @@ if(PGGPM_INSTALL)
   install(TARGETS pggpm EXPORT pggpmTargets)
   install(EXPORT pggpmTargets NAMESPACE pggpm::
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+  # Component experiment (pggpm::experiment): its own export set, so the core package
+  # never looks for nlohmann_json.
+  if(TARGET pggpm_experiment)
+    install(TARGETS pggpm_experiment EXPORT pggpmExperimentTargets)
+    install(EXPORT pggpmExperimentTargets NAMESPACE pggpm::
+            DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)
+  endif()
   configure_package_config_file(cmake/pggpmConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/pggpmConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pggpm)

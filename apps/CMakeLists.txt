@@ -1,11 +1,10 @@
 # SPDX-License-Identifier: MIT
 find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3.11 REQUIRED)
 
 # pggpm_add_app(<name> <sources...>): a thin command-line program over the library.
 function(pggpm_add_app name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE pggpm::pggpm pggpm_build_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE pggpm::experiment pggpm_build_flags CLI11::CLI11)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/apps/common)
 endfunction()
 

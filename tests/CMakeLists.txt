@@ -13,7 +13,7 @@ endfunction()
 
 # The kit (support) and one folder per area of include/pggpm (rl/model is added by rl),
 # each with its own CMakeLists.txt; a missing one is an error, not a smaller suite.
-foreach(area support core io envs gp nn rl apps)
+foreach(area support core io envs gp nn rl experiment apps)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     message(FATAL_ERROR "tests/${area}/CMakeLists.txt is missing")
   endif()

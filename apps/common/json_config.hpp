@@ -33,15 +33,12 @@
 #include <utility>
 #include <vector>
 
+#include "pggpm/experiment/json.hpp"
+
 namespace pggpm::apps {
 
-/// JSON numbers cannot be infinite: infinities are written as the strings "inf"/"-inf"
-/// (which bind() reads back) and NaN as null.
-inline nlohmann::json json_number(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (std::isnan(v)) return nullptr;
-  return v;
-}
+/// Infinities as "inf"/"-inf" (which bind() reads back), NaN as null.
+using experiment::json_number;
 
 class ConfigBinder {
  public:

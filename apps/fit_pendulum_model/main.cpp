@@ -38,7 +38,7 @@
 #include <vector>
 
 #include "app_main.hpp"
-#include "run_directory.hpp"
+#include "pggpm/experiment/run_directory.hpp"
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/pendulum.hpp"
@@ -383,7 +383,7 @@ int fit(int argc, char** argv) {
   } catch (const pggpm::Error& e) {
     throw std::invalid_argument(std::string("invalid setting: ") + e.what());
   }
-  const apps::RunDirectory dir(out);  // created and locked: one process per directory
+  const experiment::RunDirectory dir(out);  // created and locked: one process per directory
 
   std::vector<Row> rows;
   nlohmann::json summary;

@@ -1,11 +1,9 @@
 # SPDX-License-Identifier: MIT
 pggpm_add_app(train_pendulum main.cpp)
-find_package(Threads REQUIRED)
-target_link_libraries(train_pendulum PRIVATE Threads::Threads)
 # Where tools/plot_learning_curves.py and the project's .venv live (the plot step).
 target_compile_definitions(train_pendulum PRIVATE PGGPM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # GCC 12 at -O3: a false -Wfree-nonheap-object on the std::vector copy in
-# apps/common/summary.hpp percentile().
+# include/pggpm/experiment/summary.hpp percentile().
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(train_pendulum PRIVATE -Wno-free-nonheap-object)
 endif()

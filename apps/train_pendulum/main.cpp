@@ -25,7 +25,7 @@
 //                  load it with FrozenPolicy::from_record on the target (float, no
 //                  allocation in act)
 //   episodes.csv   the finished runs' tidy CSV, one row per (algorithm, seed, episode)
-//                  (apps/common/tidy_csv.hpp)
+//                  (include/pggpm/experiment/tidy_csv.hpp)
 //   summary.json   per algorithm: episodes (and wall seconds) until the evaluation mean
 //                  first reaches --threshold, median and IQR over seeds, final evaluation,
 //                  the hanging start's figures, updates per real step; PGGPM's ratios
@@ -60,15 +60,15 @@
 #include <vector>
 
 #include "app_main.hpp"
-#include "job_runner.hpp"
 #include "json_config.hpp"
-#include "progress.hpp"
-#include "run_directory.hpp"
-#include "seeds.hpp"
+#include "pggpm/experiment/job_runner.hpp"
+#include "pggpm/experiment/progress.hpp"
+#include "pggpm/experiment/run_directory.hpp"
+#include "pggpm/experiment/seeds.hpp"
+#include "pggpm/experiment/size_limits.hpp"
+#include "pggpm/experiment/summary.hpp"
+#include "pggpm/experiment/tidy_csv.hpp"
 #include "settings.hpp"
-#include "size_limits.hpp"
-#include "summary.hpp"
-#include "tidy_csv.hpp"
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/envs/pendulum.hpp"
@@ -89,10 +89,10 @@
 namespace {
 
 using pggpm::apps::ConfigBinder;
-using pggpm::apps::EpisodeRow;
 using pggpm::apps::train_pendulum::bind_all;
 using pggpm::apps::train_pendulum::Settings;
 using pggpm::envs::Pendulum;
+using pggpm::experiment::EpisodeRow;
 namespace rl = pggpm::rl;
 namespace gp = pggpm::gp;
 
@@ -122,8 +122,8 @@ std::string run_name(const RunSpec& r) { return algorithm_label(r) + "/seed " + 
 std::string run_stem(const RunSpec& r) { return algorithm_label(r) + "-seed" + std::to_string(r.seed); }
 
 /// The files of a run directory (see the top of this file).
-const pggpm::apps::OutputLayout& output_layout() {
-  static const pggpm::apps::OutputLayout layout{
+const pggpm::experiment::OutputLayout& output_layout() {
+  static const pggpm::experiment::OutputLayout layout{
       {"config.json", "episodes.csv", "summary.json", "learning_curves.png", "learning_curves.svg"},
       {{"policies", {".pggpm"}}, {"runs", {".csv"}}, {"checkpoints", {".ckpt"}}}};
   return layout;
@@ -154,10 +154,10 @@ std::atomic<long long> g_checkpoints_written{0}, g_episodes_run{0};
 
 struct RunContext {
   const Settings& settings;
-  const pggpm::apps::RunDirectory& dir;
+  const pggpm::experiment::RunDirectory& dir;
   int checkpoint_every;
   bool resume;
-  pggpm::apps::ProgressPrinter& progress;
+  pggpm::experiment::ProgressPrinter& progress;
 };
 
 constexpr char kCheckpointTag[5] = "TPCK";
@@ -181,7 +181,7 @@ void write_checkpoint(const RunContext& c, const RunSpec& spec, const Loop& loop
 std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, std::uint64_t episodes,
                                   bool up_to = false) {
   const std::string text = pggpm::io::read_file(path, std::size_t{1} << 30);
-  const std::string header = pggpm::apps::tidy_csv_header();
+  const std::string header = pggpm::experiment::tidy_csv_header();
   if (text.compare(0, header.size(), header) != 0)
     throw std::runtime_error("'" + path + "' does not start with the tidy CSV header");
   std::vector<EpisodeRow> rows;
@@ -192,7 +192,7 @@ std::vector<EpisodeRow> read_rows(const std::string& path, const RunSpec& spec, 
     if (end == std::string::npos)
       throw std::runtime_error("'" + path + "' has " + std::to_string(rows.size()) + " complete rows, the checkpoint " +
                                std::to_string(episodes));
-    EpisodeRow r = pggpm::apps::parse_row(text.substr(at, end - at));
+    EpisodeRow r = pggpm::experiment::parse_row(text.substr(at, end - at));
     if (r.algorithm != algorithm_label(spec) || r.seed != spec.seed || r.episode != rows.size() + 1)
       throw std::runtime_error("'" + path + "': row " + std::to_string(rows.size() + 1) + " is not " + run_name(spec) +
                                " episode " + std::to_string(rows.size() + 1));
@@ -241,7 +241,7 @@ EpisodeRow make_row(const RunSpec& spec, const rl::EpisodeRecord& r, double eval
 
 /// Removes a finished run's checkpoint, if it is there.
 void remove_checkpoint(const std::string& ckpt) {
-  if (pggpm::apps::path_exists(ckpt) && ::unlink(ckpt.c_str()) != 0)
+  if (pggpm::experiment::path_exists(ckpt) && ::unlink(ckpt.c_str()) != 0)
     throw std::runtime_error("cannot remove '" + ckpt + "': " + std::strerror(errno));
 }
 
@@ -258,7 +258,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
                     policy_path = c.dir.file("policies/" + stem + ".pggpm");
   const auto episodes = static_cast<std::uint64_t>(s.episodes);
   RunResult result;
-  if (c.resume && pggpm::apps::path_exists(policy_path)) {  // finished before
+  if (c.resume && pggpm::experiment::path_exists(policy_path)) {  // finished before
     // A kill between writing the policy and removing the checkpoint leaves the latter.
     remove_checkpoint(ckpt);
     result.rows = read_rows(csv, spec, episodes, /*up_to=*/true);
@@ -278,7 +278,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     return loop.episodes() < episodes && (max_steps == 0 || loop.env_steps() < max_steps);
   };
   double elapsed_before = 0;
-  if (c.resume && pggpm::apps::path_exists(ckpt)) {
+  if (c.resume && pggpm::experiment::path_exists(ckpt)) {
     const std::string record = pggpm::io::read_file(ckpt);
     pggpm::io::BinaryReader r(record, kCheckpointTag, kCheckpointVersion, "checkpoint");
     const auto done = r.pod<std::uint64_t>();
@@ -293,16 +293,16 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     c.progress.message(run_name(spec) + "  resumed after episode " + std::to_string(done));
   }
   // The run's CSV holds exactly the rows of the state it continues from.
-  std::string text = pggpm::apps::tidy_csv_header();
-  for (const EpisodeRow& row : result.rows) text += pggpm::apps::format_row(row);
+  std::string text = pggpm::experiment::tidy_csv_header();
+  for (const EpisodeRow& row : result.rows) text += pggpm::experiment::format_row(row);
   pggpm::io::write_file_atomic(csv, text);
-  pggpm::apps::LineAppender out(csv);
+  pggpm::experiment::LineAppender out(csv);
 
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  pggpm::apps::ProgressState p;
+  pggpm::experiment::ProgressState p;
   p.run = run_name(spec);
   p.episodes = episodes;
   p.max_steps = max_steps;
@@ -318,7 +318,7 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
     const double hanging =
         !std::isnan(r.evaluation.mean) ? hanging_return<Env>(loop.agent()) : std::numeric_limits<double>::quiet_NaN();
     const EpisodeRow row = make_row(spec, r, hanging, elapsed());
-    out.append(pggpm::apps::format_row(row));
+    out.append(pggpm::experiment::format_row(row));
     result.rows.push_back(row);
     p.episode = r.episode;
     p.env_steps = r.env_steps;
@@ -337,19 +337,20 @@ RunResult run_one(const RunContext& c, const RunSpec& spec) {
   const auto policy = pggpm::nn::freeze(loop.agent().actor(), loop.agent().action_low(), loop.agent().action_high());
   pggpm::io::write_file_atomic(policy_path, pggpm::nn::save_policy(policy));
   remove_checkpoint(ckpt);
-  c.progress.finish(p.run, pggpm::apps::format_progress(p) + "  done");
+  c.progress.finish(p.run, pggpm::experiment::format_progress(p) + "  done");
   result.status = RunStatus::kDone;
   return result;
 }
 
 /// Per-seed detail and PGGPM's ratios to both DDPG rows under the summary table.
-std::string summary_details(const pggpm::apps::Summary& summary, const std::string& agent, const std::string& matched) {
+std::string summary_details(const pggpm::experiment::Summary& summary, const std::string& agent,
+                            const std::string& matched) {
   std::string out;
   for (const auto& a : summary.algorithms) {
     std::string eps, secs;
     for (const auto& sd : a.seeds) {
       eps += " " + (sd.episodes_to_threshold ? std::to_string(*sd.episodes_to_threshold) : std::string("never"));
-      secs += " " + (sd.wall_seconds_to_threshold ? pggpm::apps::detail::fmt(*sd.wall_seconds_to_threshold)
+      secs += " " + (sd.wall_seconds_to_threshold ? pggpm::experiment::detail::fmt(*sd.wall_seconds_to_threshold)
                                                   : std::string("never"));
     }
     out += a.algorithm + " episodes to threshold per seed:" + eps + "\n";
@@ -358,9 +359,11 @@ std::string summary_details(const pggpm::apps::Summary& summary, const std::stri
   std::vector<std::string> others = {agent};
   if (matched != agent) others.push_back(matched);
   for (const std::string& other : others) {
-    const double ratio = pggpm::apps::median_episodes_ratio(summary, "pggpm", other);
-    if (!pggpm::apps::find_algorithm(summary, "pggpm") || !pggpm::apps::find_algorithm(summary, other)) continue;
-    out += "median episodes to threshold, pggpm / " + other + ": " + pggpm::apps::detail::fmt(ratio, "%.3f") + "\n";
+    const double ratio = pggpm::experiment::median_episodes_ratio(summary, "pggpm", other);
+    if (!pggpm::experiment::find_algorithm(summary, "pggpm") || !pggpm::experiment::find_algorithm(summary, other))
+      continue;
+    out +=
+        "median episodes to threshold, pggpm / " + other + ": " + pggpm::experiment::detail::fmt(ratio, "%.3f") + "\n";
   }
   return out;
 }
@@ -389,14 +392,14 @@ std::string shell_quote(const std::string& s) {
 }
 
 /// Bounds on every configured size and the memory they make the runs allocate, checked
-/// before anything is allocated (apps/common/size_limits.hpp).
+/// before anything is allocated (include/pggpm/experiment/size_limits.hpp).
 template <class Env>
 void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   constexpr double S = Env::kObservationDim, A = Env::kActionDim;
   constexpr double f = sizeof(float), d = sizeof(double);
   const rl::LoopConfig& c = s.loop;
   const bool model = s.algo != "ddpg" && s.algo != "ddpg_matched";
-  pggpm::apps::MemoryBudget m;
+  pggpm::experiment::MemoryBudget m;
   const double transition_bytes = (2 * S + A + 2) * f;  // s, a, r, s', terminated
   m.check("replay_capacity", static_cast<double>(c.training.replay_capacity), 1e9,
           static_cast<double>(c.training.replay_capacity) * transition_bytes, "the real replay buffer");
@@ -446,7 +449,7 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   }
   m.check("episodes", s.episodes, 1e8, s.episodes * 256.0, "the run's CSV rows");
   m.check("eval_episodes", c.training.eval_episodes, 1e7, c.training.eval_episodes * d, "evaluation returns");
-  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), pggpm::apps::physical_memory_bytes());
+  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), pggpm::experiment::physical_memory_bytes());
 }
 
 /// The first key whose value differs between two resolved configurations.
@@ -462,12 +465,12 @@ std::string first_difference(const nlohmann::json& stored, const nlohmann::json&
 
 /// Makes `dir` ready for this configuration: empty, a resumable run of the same
 /// configuration (--resume), or a previous run whose outputs --overwrite removes.
-void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& config_text, bool resume,
+void prepare_directory(const pggpm::experiment::RunDirectory& dir, const std::string& config_text, bool resume,
                        bool overwrite) {
   const auto& layout = output_layout();
   if (!dir.entries().empty()) {
     if (resume) {
-      if (!pggpm::apps::path_exists(dir.file("config.json")))
+      if (!pggpm::experiment::path_exists(dir.file("config.json")))
         throw std::invalid_argument("--resume: '" + dir.path() + "' holds no config.json (not a train_pendulum run)");
       const std::string stored = pggpm::io::read_file(dir.file("config.json"), std::size_t{1} << 20);
       if (stored != config_text) {
@@ -492,9 +495,9 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
                                   "' is not empty: --resume continues the run in it, --overwrite replaces it");
     }
   }
-  if (!pggpm::apps::path_exists(dir.file("config.json")))
+  if (!pggpm::experiment::path_exists(dir.file("config.json")))
     pggpm::io::write_file_atomic(dir.file("config.json"), config_text);
-  for (const auto& folder : layout.folders) pggpm::apps::make_directories(dir.file(folder.name));
+  for (const auto& folder : layout.folders) pggpm::experiment::make_directories(dir.file(folder.name));
 }
 
 /// The options of one invocation besides the configuration.
@@ -534,7 +537,7 @@ int train(int argc, char** argv) {
   }
   if (!pggpm::apps::train_pendulum::is_known_env(env)) {
     std::fprintf(stderr, "train_pendulum: invalid configuration: env must be pendulum or lunar_lander (got '%s')\n",
-                 pggpm::apps::detail::excerpt(env).c_str());
+                 pggpm::experiment::detail::excerpt(env).c_str());
     return pggpm::apps::kExitBadInput;
   }
   Settings s(env);
@@ -592,7 +595,7 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   try {
     if (s.algo != "pggpm" && s.algo != "ddpg" && s.algo != "ddpg_matched" && s.algo != "both" && s.algo != "all")
       throw std::invalid_argument("algo must be pggpm, ddpg, ddpg_matched, both or all (got '" +
-                                  pggpm::apps::detail::excerpt(s.algo) + "')");
+                                  pggpm::experiment::detail::excerpt(s.algo) + "')");
     if (s.episodes < 1)
       throw std::invalid_argument("episodes must be at least 1 (got " + std::to_string(s.episodes) + ")");
     if (s.steps < 0 || s.steps > (std::int64_t{1} << 40))
@@ -606,7 +609,7 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
     check.algorithm = rl::Algorithm::kPGGPM;
     check.validate();
     rl::ImaginaryRollout<Env>::check_config(check.augmentation.rollout);  // e.g. a known reward it lacks
-    const auto seeds = pggpm::apps::parse_seeds(s.seeds, 100000);
+    const auto seeds = pggpm::experiment::parse_seeds(s.seeds, 100000);
     const bool pggpm = s.algo == "pggpm" || s.algo == "both" || s.algo == "all";
     const bool ddpg = s.algo == "ddpg" || s.algo == "both" || s.algo == "all";
     const bool matched = s.algo == "ddpg_matched" || s.algo == "all";
@@ -625,7 +628,7 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
       if (ddpg) runs.push_back({rl::Algorithm::kDDPG, seed, 0, agent});
       if (run_matched) runs.push_back({rl::Algorithm::kDDPG, seed, s.loop.training.model_updates_per_step, agent});
     }
-    if (jobs == 0) jobs = pggpm::apps::hardware_jobs();
+    if (jobs == 0) jobs = pggpm::experiment::hardware_jobs();
     check_sizes<Env>(s, runs.size(), jobs);  // before the model probe allocates its GPs
     gp::TransitionRewardGP<Env::kObservationDim, Env::kActionDim> probe(check.model);
     rl::GPRolloutModel<Env::kObservationDim, Env::kActionDim> model(std::move(probe));
@@ -634,7 +637,7 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
     return pggpm::apps::kExitBadInput;
   }
 
-  const pggpm::apps::RunDirectory dir(out);
+  const pggpm::experiment::RunDirectory dir(out);
   const std::string config_text = binder.to_json().dump(2) + "\n";
   prepare_directory(dir, config_text, resume, overwrite);
 
@@ -643,15 +646,15 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, nullptr);
 
-  pggpm::apps::ProgressPrinter progress(stderr);
+  pggpm::experiment::ProgressPrinter progress(stderr);
   const std::string budget =
       s.steps > 0 ? std::to_string(s.steps) + " steps" : std::to_string(s.episodes) + " episodes";
   progress.message("train_pendulum: " + std::to_string(runs.size()) + " runs on " + s.env + " (" + s.algo + ", seeds " +
-                   pggpm::apps::detail::excerpt(s.seeds) + ", " + budget + ") on " + std::to_string(jobs) +
+                   pggpm::experiment::detail::excerpt(s.seeds) + ", " + budget + ") on " + std::to_string(jobs) +
                    " threads -> " + out);
   const RunContext context{s, dir, checkpoint_every, resume, progress};
   const auto t0 = std::chrono::steady_clock::now();
-  const auto results = pggpm::apps::run_jobs<RunResult>(runs.size(), jobs, [&](std::size_t i) {
+  const auto results = pggpm::experiment::run_jobs<RunResult>(runs.size(), jobs, [&](std::size_t i) {
     RunResult r;
     if (g_interrupted.load()) {
       r.status = RunStatus::kInterrupted;  // not started: --resume starts it
@@ -689,9 +692,9 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   }
 
   // The finished runs' merged results (sorted rows: independent of --jobs and of resumes).
-  pggpm::apps::write_tidy_csv(dir.file("episodes.csv"), rows);
-  const pggpm::apps::Summary summary = pggpm::apps::summarize(rows, s.threshold);
-  nlohmann::json sj = pggpm::apps::summary_json(summary);
+  pggpm::experiment::write_tidy_csv(dir.file("episodes.csv"), rows);
+  const pggpm::experiment::Summary summary = pggpm::experiment::summarize(rows, s.threshold);
+  nlohmann::json sj = pggpm::experiment::summary_json(summary);
   sj["total_wall_seconds"] = total;
   sj["jobs"] = jobs;
   const bool has_matched =
@@ -700,11 +703,12 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
   const std::string matched_label =
       has_matched ? agent + "_r" + std::to_string(s.loop.training.model_updates_per_step) : agent;
   sj["ratios"] = {{"pggpm_over_" + agent,
-                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", agent))},
+                   pggpm::experiment::json_number(pggpm::experiment::median_episodes_ratio(summary, "pggpm", agent))},
                   {"pggpm_over_" + matched_label,
-                   pggpm::apps::json_number(pggpm::apps::median_episodes_ratio(summary, "pggpm", matched_label))}};
+                   pggpm::experiment::json_number(
+                       pggpm::experiment::median_episodes_ratio(summary, "pggpm", matched_label))}};
   pggpm::io::write_file_atomic(dir.file("summary.json"), sj.dump(2) + "\n");
-  std::printf("%s%s", pggpm::apps::summary_table(summary).c_str(),
+  std::printf("%s%s", pggpm::experiment::summary_table(summary).c_str(),
               summary_details(summary, agent, matched_label).c_str());
   std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", total, jobs, out.c_str());
 
@@ -716,7 +720,7 @@ int train_on(Settings& s, const ConfigBinder& binder, Invocation inv) {
                                         "--out",
                                         out + "/learning_curves",
                                         "--threshold",
-                                        pggpm::apps::format_number(s.threshold)};
+                                        pggpm::experiment::format_number(s.threshold)};
   if (s.env == "lunar_lander") {
     // Episodes of different lengths: real steps on the x axis, one point per evaluation.
     const std::int64_t bin = s.loop.training.eval_interval_steps > 0 ? s.loop.training.eval_interval_steps : 10000;

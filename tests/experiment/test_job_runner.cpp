@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "job_runner.hpp"
+#include "pggpm/experiment/job_runner.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "pggpm/core/rng.hpp"
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 // A pure function of the job index that does some work.
@@ -48,4 +48,4 @@ TEST(JobRunner, RethrowsTheLowestFailedJobAfterAllRan) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

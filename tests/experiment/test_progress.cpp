@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-#include "progress.hpp"
+#include "pggpm/experiment/progress.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 std::string read_all(std::FILE* f) {
@@ -80,4 +80,4 @@ TEST(Progress, LiveLineIsRedrawnInPlace) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "run_directory.hpp"
+#include "pggpm/experiment/run_directory.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 
 #include "pggpm/io/file.hpp"
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 std::string fresh_dir(const std::string& name) {
@@ -136,4 +136,4 @@ TEST(ReadFile, RefusesMoreThanItsLimitWithoutReadingEverything) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

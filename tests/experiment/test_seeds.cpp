@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-#include "seeds.hpp"
+#include "pggpm/experiment/seeds.hpp"
 
 #include <gtest/gtest.h>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 using V = std::vector<std::uint64_t>;
@@ -65,4 +65,4 @@ TEST(Seeds, ErrorsNameTheProblem) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-#include "summary.hpp"
+#include "pggpm/experiment/summary.hpp"
 
 #include <gtest/gtest.h>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 std::vector<EpisodeRow> curve(const std::string& algo, std::uint64_t seed, const std::vector<double>& evals) {
@@ -136,4 +136,4 @@ TEST(Summary, HangingStartUpdateRatioAndRatios) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "tidy_csv.hpp"
+#include "pggpm/experiment/tidy_csv.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 namespace {
 
 EpisodeRow row(const std::string& algo, std::uint64_t seed, std::uint64_t ep, double eval) {
@@ -103,4 +103,4 @@ TEST(TidyCSV, WritesAtomically) {
 }
 
 }  // namespace
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 /// std::thread::hardware_concurrency(), at least 1.
 inline unsigned hardware_jobs() { return std::max(1u, std::thread::hardware_concurrency()); }
@@ -55,4 +55,4 @@ std::vector<Result> run_jobs(std::size_t count, unsigned jobs, const std::functi
   return results;
 }
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -16,7 +16,7 @@
 #include <mutex>
 #include <string>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 /// What a run reports after each episode.
 struct ProgressState {
@@ -130,4 +130,4 @@ class ProgressPrinter {
   std::size_t width_ = 0;
 };
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

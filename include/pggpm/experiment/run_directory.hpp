@@ -30,7 +30,7 @@
 
 #include "pggpm/io/file.hpp"
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 inline bool is_directory(const std::string& path) {
   struct stat st {};
@@ -211,4 +211,4 @@ struct OutputLayout {
   }
 };
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -12,7 +12,7 @@
 #include <unordered_set>
 #include <vector>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 namespace detail {
 /// At most `max` characters of `s` for an error message (a huge argument is not echoed whole).
@@ -78,4 +78,4 @@ inline std::vector<std::uint64_t> parse_seeds(std::string_view text, std::size_t
   return out;
 }
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 /// "12.3 GB" (decimal units).
 inline std::string format_bytes(double bytes) {
@@ -82,4 +82,4 @@ class MemoryBudget {
   double per_run_ = 0;
 };
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -26,10 +26,10 @@
 #include <string>
 #include <vector>
 
-#include "json_config.hpp"
-#include "tidy_csv.hpp"
+#include "pggpm/experiment/json.hpp"
+#include "pggpm/experiment/tidy_csv.hpp"
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 /// numpy.percentile(values, q) with the default "linear" method; ∞ entries propagate.
 inline double percentile(std::vector<double> values, double q) {
@@ -249,4 +249,4 @@ inline std::string summary_table(const Summary& s) {
   return out;
 }
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

@@ -21,7 +21,7 @@
 
 #include "pggpm/io/file.hpp"
 
-namespace pggpm::apps {
+namespace pggpm::experiment {
 
 /// One row of the tidy CSV. NaN where a value does not apply (losses before learning,
 /// model errors without a model).
@@ -192,4 +192,4 @@ inline void write_tidy_csv(const std::string& path, const std::vector<EpisodeRow
   io::write_file_atomic(path, tidy_csv_text(rows));
 }
 
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment

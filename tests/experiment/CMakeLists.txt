@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: MIT
+# The experiment layer (include/pggpm/experiment/), tested without the apps.
+pggpm_add_test(test_experiment test_seeds.cpp test_tidy_csv.cpp test_summary.cpp test_job_runner.cpp
+               test_progress.cpp test_run_directory.cpp)
+target_link_libraries(test_experiment PRIVATE pggpm::experiment)
