@@ -54,7 +54,7 @@ def read_rows(paths):
 
 def percentile(values, q):
     """numpy.percentile's linear method, except that an infinite neighbour is not multiplied
-    by a zero weight (numpy gives NaN there): apps/common/summary.hpp's percentile()."""
+    by a zero weight (numpy gives NaN there): include/pggpm/experiment/summary.hpp's percentile()."""
     v = sorted(values)
     if not v:
         return math.nan

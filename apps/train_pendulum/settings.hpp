@@ -11,6 +11,8 @@
 
 #include "json_config.hpp"
 
+#include "pggpm/experiment/run_spec.hpp"
+
 #include "pggpm/gp/sparse_online_gp.hpp"
 #include "pggpm/gp/transition_reward_gp.hpp"
 #include "pggpm/rl/presets.hpp"
@@ -18,45 +20,51 @@
 
 namespace pggpm::apps::train_pendulum {
 
-/// The environments the tool trains on ("lunar_lander" needs pggpm::box2d_envs).
-inline bool is_known_env(const std::string& env) { return env == "pendulum" || env == "lunar_lander"; }
+/// An environment's defaults: its --env name, its preset (rl/presets.hpp), seeds and
+/// budget, and the "good control" threshold of its summary.
+struct EnvDefaults {
+  const char* name;
+  rl::LoopConfig (*preset)();
+  const char* seeds;
+  int episodes;
+  std::int64_t steps;
+  double threshold;
+};
 
-/// What one invocation runs. Defaults = the no-flag command: the paper's comparison on
-/// the pendulum; with env "lunar_lander", rl::lunar_lander_config() and its budget.
+/// The pendulum's: the measured comparison settings (rl/presets.hpp: 128-128 networks,
+/// batch 64, tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from
+/// s'), 10 seeds of 30 episodes, the paper's Fig. 3 threshold.
+inline constexpr EnvDefaults kPendulumDefaults{"pendulum", rl::pendulum_comparison_config, "0-9", 30, 0, -200};
+/// The lander's (rl/presets.hpp): 256-256 networks, batch 100, learned reward and
+/// kernels; three seeds of 3·10⁵ real steps, evaluated every 10⁴ steps; "solved" is 200.
+inline constexpr EnvDefaults kLunarLanderDefaults{"lunar_lander", rl::lunar_lander_config, "0-2", 1000000, 300000, 200};
+
+/// What one invocation runs. Defaults = the no-flag command on the environment of
+/// `defaults` (the paper's comparison on the pendulum).
 struct Settings {
-  /// "pendulum" (Pendulum-v1) or "lunar_lander" (LunarLanderContinuous-v3).
-  std::string env = "pendulum";
+  /// The environment's name (apps/train_pendulum/main.cpp lists them).
+  std::string env;
   /// "all": PGGPM, DDPG and DDPG at PGGPM's update ratio (ddpg_matched, labelled
   /// ddpg_r<model_updates_per_step>); "both": PGGPM and DDPG.
   std::string algo = "all";
-  /// 10 seeds, 30 episodes: the measurement, a few minutes on 2 cores with the
-  /// 128-128 networks of the preset.
-  std::string seeds = "0-9";
-  int episodes = 30;
+  std::string seeds;
+  int episodes;
   /// Real steps per run, at most: a run ends after the episode in which its steps reach
   /// this (0: no limit; the episodes bound it).
-  std::int64_t steps = 0;
-  double threshold = -200;  ///< "good control" (paper Fig. 3); the lander's "solved" is 200
-  rl::LoopConfig loop;      ///< set in the constructor
+  std::int64_t steps;
+  double threshold;     ///< "good control" (paper Fig. 3); the lander's "solved" is 200
+  rl::LoopConfig loop;  ///< the environment's preset
   // Eigen vectors of the configuration, bound as lists and copied in by resolve().
   std::vector<double> transition_length_scales, reward_length_scales;
   std::vector<double> model_input_low, model_input_high, model_target_low, model_target_high;
 
-  explicit Settings(const std::string& environment = "pendulum") {
-    if (environment == "lunar_lander") {
-      // rl/presets.hpp: 256-256 networks, batch 100, learned reward and kernels; 3·10⁵
-      // real steps per run, evaluated every 10⁴ steps; three seeds (a benchmark run).
-      env = environment;
-      loop = rl::lunar_lander_config();
-      seeds = "0-2";
-      episodes = 1000000;
-      steps = 300000;
-      threshold = 200;
-    } else {
-      // The measured comparison settings (rl/presets.hpp): 128-128 networks, batch 64,
-      // tau 0.02, critic learning rate 3e-3, actor weight decay 1e-3, branches from s'.
-      loop = rl::pendulum_comparison_config();
-    }
+  explicit Settings(const EnvDefaults& defaults = kPendulumDefaults)
+      : env(defaults.name),
+        seeds(defaults.seeds),
+        episodes(defaults.episodes),
+        steps(defaults.steps),
+        threshold(defaults.threshold),
+        loop(defaults.preset()) {
     const auto to_std = [](const Eigen::VectorXd& v) {
       std::vector<double> out(static_cast<std::size_t>(v.size()));
       for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = v[i];
@@ -64,6 +72,20 @@ struct Settings {
     };
     transition_length_scales = to_std(loop.model.transition.kernel.length_scales);
     reward_length_scales = to_std(loop.model.reward.kernel.length_scales);
+  }
+
+  /// The experiment these settings describe (resolve() first).
+  experiment::Spec spec() {
+    resolve();
+    experiment::Spec spec;
+    spec.env = env;
+    spec.loop = loop;
+    spec.algo = algo;
+    spec.seeds = seeds;
+    spec.episodes = episodes;
+    spec.steps = steps;
+    spec.threshold = threshold;
+    return spec;
   }
 
   /// Copies the list-valued settings into the Eigen fields.

@@ -249,4 +249,40 @@ inline std::string summary_table(const Summary& s) {
   return out;
 }
 
+/// summary_json() and the comparison's figures: the runs' total wall seconds, the job
+/// count, and PGGPM's median episodes to the threshold over those of the model-free
+/// agent's rows and of the matched rows (`matched` = `agent` when there are none).
+inline nlohmann::json comparison_json(const Summary& summary, const std::string& agent, const std::string& matched,
+                                      double total_wall_seconds, unsigned jobs) {
+  nlohmann::json j = summary_json(summary);
+  j["total_wall_seconds"] = total_wall_seconds;
+  j["jobs"] = jobs;
+  j["ratios"] = {{"pggpm_over_" + agent, json_number(median_episodes_ratio(summary, "pggpm", agent))},
+                 {"pggpm_over_" + matched, json_number(median_episodes_ratio(summary, "pggpm", matched))}};
+  return j;
+}
+
+/// Per-seed episodes and wall seconds to the threshold, and PGGPM's ratios to the
+/// model-free rows, as lines under summary_table().
+inline std::string summary_details(const Summary& summary, const std::string& agent, const std::string& matched) {
+  std::string out;
+  for (const auto& a : summary.algorithms) {
+    std::string eps, secs;
+    for (const auto& sd : a.seeds) {
+      eps += " " + (sd.episodes_to_threshold ? std::to_string(*sd.episodes_to_threshold) : std::string("never"));
+      secs += " " + (sd.wall_seconds_to_threshold ? detail::fmt(*sd.wall_seconds_to_threshold) : std::string("never"));
+    }
+    out += a.algorithm + " episodes to threshold per seed:" + eps + "\n";
+    out += a.algorithm + " wall s to threshold per seed:  " + secs + "\n";
+  }
+  std::vector<std::string> others = {agent};
+  if (matched != agent) others.push_back(matched);
+  for (const std::string& other : others) {
+    if (!find_algorithm(summary, "pggpm") || !find_algorithm(summary, other)) continue;
+    out += "median episodes to threshold, pggpm / " + other + ": " +
+           detail::fmt(median_episodes_ratio(summary, "pggpm", other), "%.3f") + "\n";
+  }
+  return out;
+}
+
 }  // namespace pggpm::experiment
