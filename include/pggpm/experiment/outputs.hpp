@@ -24,9 +24,9 @@ namespace pggpm::experiment {
 
 /// The files of a run directory (see above).
 inline const OutputLayout& output_layout() {
-  static const OutputLayout layout{
-      {"config.json", "episodes.csv", "summary.json", "learning_curves.png", "learning_curves.svg"},
-      {{"policies", {".pggpm"}}, {"runs", {".csv"}}, {"checkpoints", {".ckpt"}}}};
+  static const OutputLayout layout{{"config.json", "episodes.csv", "summary.json", "learning_curves.png",
+                                    "learning_curves.svg"},
+                                   {{"policies", {".pggpm"}}, {"runs", {".csv"}}, {"checkpoints", {".ckpt"}}}};
   return layout;
 }
 

@@ -23,12 +23,17 @@ namespace pggpm::experiment {
 inline std::vector<std::string> plot_arguments(const std::string& python, const std::string& script,
                                                const std::string& out, double threshold, std::int64_t steps_bin = 0,
                                                const std::string& title = "") {
-  std::vector<std::string> args = {python, script, out + "/episodes.csv", "--out", out + "/learning_curves",
-                                   "--threshold", format_number(threshold)};
+  std::vector<std::string> args = {python,
+                                   script,
+                                   out + "/episodes.csv",
+                                   "--out",
+                                   out + "/learning_curves",
+                                   "--threshold",
+                                   format_number(threshold)};
   if (steps_bin > 0) {
-    for (const std::string& a : {std::string("--x"), std::string("steps"), std::string("--bin"),
-                                 std::to_string(steps_bin), std::string("--title"),
-                                 title + ": evaluation return, median and IQR over seeds"})
+    for (const std::string& a :
+         {std::string("--x"), std::string("steps"), std::string("--bin"), std::to_string(steps_bin),
+          std::string("--title"), title + ": evaluation return, median and IQR over seeds"})
       args.push_back(a);
   }
   return args;

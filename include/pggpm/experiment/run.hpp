@@ -93,17 +93,17 @@ struct Hooks {
 
 /// How the runs are carried out (none of it changes their results).
 struct Options {
-  std::string out;  ///< the run directory
-  unsigned jobs = 0;  ///< runs in parallel (0: one per core)
-  bool resume = false;  ///< continue the run in `out` (same configuration) from its checkpoints
-  bool overwrite = false;  ///< remove the previous run's outputs in `out` first
+  std::string out;           ///< the run directory
+  unsigned jobs = 0;         ///< runs in parallel (0: one per core)
+  bool resume = false;       ///< continue the run in `out` (same configuration) from its checkpoints
+  bool overwrite = false;    ///< remove the previous run's outputs in `out` first
   int checkpoint_every = 0;  ///< a checkpoint every N episodes (0: only when stopped)
   /// config.json's bytes, which `resume` compares with the stored ones (the apps write
   /// their resolved flags). Empty: spec_json(spec), which holds the Spec's own fields
   /// but not the loop configuration: give your own text when that may differ.
   std::string config_text;
   std::string program = "pggpm::experiment";  ///< names the writer in messages
-  ProgressPrinter* progress = nullptr;  ///< null: no progress lines
+  ProgressPrinter* progress = nullptr;        ///< null: no progress lines
   /// When set (e.g. by a SIGINT handler), every run stops after its current episode
   /// and checkpoints; the runs not started yet are left for a resume.
   const std::atomic<bool>* stop = nullptr;
@@ -127,12 +127,12 @@ struct Plan {
 };
 
 struct Result {
-  std::vector<RunOutcome> runs;  ///< in plan order
-  std::vector<EpisodeRow> rows;  ///< the finished runs' rows (episodes.csv)
+  std::vector<RunOutcome> runs;     ///< in plan order
+  std::vector<EpisodeRow> rows;     ///< the finished runs' rows (episodes.csv)
   std::vector<std::string> failed;  ///< "<label>/seed <N>: <cause>" per failed run
-  bool interrupted = false;  ///< some run stopped early or did not start (Options::stop)
-  std::optional<Summary> summary;  ///< written to summary.json (none: nothing finished or interrupted)
-  std::string agent, matched;  ///< the model-free rows' labels (matched = agent when none)
+  bool interrupted = false;         ///< some run stopped early or did not start (Options::stop)
+  std::optional<Summary> summary;   ///< written to summary.json (none: nothing finished or interrupted)
+  std::string agent, matched;       ///< the model-free rows' labels (matched = agent when none)
   double total_wall_seconds = 0;
   unsigned jobs = 1;
   /// Every run finished.
@@ -158,8 +158,7 @@ Plan plan(const Spec& spec, const Options& options) {
   if (options.out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
   if (options.resume && options.overwrite) throw std::invalid_argument("--resume and --overwrite exclude each other");
   if (options.checkpoint_every < 0)
-    throw std::invalid_argument("checkpoint_every must be >= 0 (got " + std::to_string(options.checkpoint_every) +
-                                ")");
+    throw std::invalid_argument("checkpoint_every must be >= 0 (got " + std::to_string(options.checkpoint_every) + ")");
   // The model part is checked whatever the algorithms: config.json must be a valid
   // configuration for either.
   rl::LoopConfig check = spec.loop;
@@ -238,8 +237,8 @@ RunOutcome train_one(const RunContext& c, const Environment<Env>& environment, c
     if (stopped()) {
       checkpoint(elapsed());
       if (o.progress)
-        o.progress->finish(name, name + "  interrupted after episode " + std::to_string(loop.episodes()) +
-                                     " (checkpointed)");
+        o.progress->finish(name,
+                           name + "  interrupted after episode " + std::to_string(loop.episodes()) + " (checkpointed)");
       result.status = RunStatus::kInterrupted;
       return result;
     }
