@@ -44,8 +44,8 @@ std::string example_of(const std::string& text, const std::string& begin, const 
 
 TEST(OwnPlant, TheGuideShowsTheCompiledExample) {
   const std::string source = PGGPM_DATA_DIR "/..";
-  const std::string code = example_of(read(source + "/tests/experiment/example_own_plant.hpp"),
-                                      "// example:begin\n", "// example:end\n");
+  const std::string code =
+      example_of(read(source + "/tests/experiment/example_own_plant.hpp"), "// example:begin\n", "// example:end\n");
   const std::string guide = example_of(read(source + "/docs/experiment.md"),
                                        "<!-- example:begin (tests/experiment/example_own_plant.hpp) -->\n```cpp\n",
                                        "```\n<!-- example:end -->\n");
