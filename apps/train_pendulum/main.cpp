@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: MIT
 // train_pendulum: PGGPM (paper Algorithm 2) against plain DDPG (the same rl::TrainingLoop
-// with the model off) and against DDPG given PGGPM's update ratio (ddpg_r<N>), over
-// several seeds, on Pendulum-v1 (the paper's Fig. 3; the default) or, with --env
-// lunar_lander, LunarLanderContinuous-v3. The flags fill an experiment::Spec and the
+// with the model off) and DDPG at PGGPM's update ratio (ddpg_r<N>), over seeds, on Pendulum-v1
+// (the paper's Fig. 3; the default), LunarLanderContinuous-v3 or MountainCarContinuous-v0. The flags fill an experiment::Spec and the
 // training, the run directory and its files are the experiment layer's
 // (include/pggpm/experiment/run.hpp, docs/experiment.md). Another environment is one line
 // of kEnvironments below.
@@ -17,12 +16,11 @@
 // exclusive lock); it must be empty, or hold a run of the same configuration (--resume),
 // or a previous run whose outputs --overwrite removes (experiment/outputs.hpp). Writes to
 // --out: config.json (the resolved configuration, a valid --config file), runs/<stem>.csv
-// (each run's rows as its episodes end), checkpoints/<stem>.ckpt (every
-// --checkpoint_every episodes and on Ctrl-C; --resume continues from them),
-// policies/<stem>.pggpm (each run's final actor, an nn::FrozenPolicy record),
-// episodes.csv (the tidy CSV, experiment/tidy_csv.hpp) and summary.json
-// (experiment/summary.hpp); then prints the summary table and draws the learning curves
-// with tools/plot_learning_curves.py through the project's .venv (or says how to).
+// (each run's rows as its episodes end), checkpoints/<stem>.ckpt (every --checkpoint_every
+// episodes and on Ctrl-C; --resume continues from them), policies/<stem>.pggpm (each run's
+// final actor, an nn::FrozenPolicy record), episodes.csv (experiment/tidy_csv.hpp) and
+// summary.json (experiment/summary.hpp); then prints the summary table and draws the
+// learning curves with tools/plot_learning_curves.py through the project's .venv.
 // On the pendulum, eval_hanging is the return from the hanging start (θ = π, θ̇ = 0).
 // Exit codes: 0 all runs finished; 2 bad flags or configuration; 3 some runs failed
 // (each is named with its cause; the others finish and are kept); 130 interrupted
@@ -47,6 +45,7 @@
 #include "settings.hpp"
 
 #include "pggpm/envs/lunar_lander.hpp"
+#include "pggpm/envs/mountain_car.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/experiment/plot.hpp"
 #include "pggpm/experiment/run.hpp"
@@ -66,6 +65,7 @@ using pggpm::apps::ConfigBinder;
 using pggpm::apps::train_pendulum::EnvDefaults;
 using pggpm::apps::train_pendulum::Settings;
 using pggpm::envs::Pendulum;
+using MountainCar = pggpm::envs::MountainCarContinuous;
 
 /// One environment of the tool: its defaults, its training, the fixed start whose return
 /// fills eval_hanging (null: none) and its plot's title (empty: episodes on the x axis;
@@ -103,6 +103,7 @@ int train_lander(Settings&, experiment::Options, bool, const Registered&) {
 const Registered kEnvironments[] = {
     {pggpm::apps::train_pendulum::kPendulumDefaults, train_on<Pendulum>, hanging_return, ""},
     {pggpm::apps::train_pendulum::kLunarLanderDefaults, train_lander, nullptr, "LunarLanderContinuous-v3"},
+    {pggpm::apps::train_pendulum::kMountainCarDefaults, train_on<MountainCar>, nullptr, "MountainCarContinuous-v0"},
 };
 
 /// "pendulum or lunar_lander": the registered names.
@@ -158,8 +159,8 @@ int train(int argc, char** argv) {
   std::string config_path;
 
   CLI::App app{
-      "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1 (or, with --env lunar_lander,\n"
-      "LunarLanderContinuous-v3): learning curves over seeds.\n"
+      "PGGPM (paper Algorithm 2) against plain DDPG on Pendulum-v1 (or, with --env lunar_lander or\n"
+      "mountain_car, LunarLanderContinuous-v3 or MountainCarContinuous-v0): learning curves over seeds.\n"
       "With no flags: PGGPM, DDPG and DDPG at PGGPM's update ratio, seeds 0-9, 30 episodes."};
   app.set_version_flag("--version", std::string("train_pendulum (pggpm) ") + pggpm::version_string());
   app.add_option("--config", config_path, "JSON config file (keys = flag names); flags override it");

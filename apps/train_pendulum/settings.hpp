@@ -38,6 +38,11 @@ inline constexpr EnvDefaults kPendulumDefaults{"pendulum", rl::pendulum_comparis
 /// The lander's (rl/presets.hpp): 256-256 networks, batch 100, learned reward and
 /// kernels; three seeds of 3·10⁵ real steps, evaluated every 10⁴ steps; "solved" is 200.
 inline constexpr EnvDefaults kLunarLanderDefaults{"lunar_lander", rl::lunar_lander_config, "0-2", 1000000, 300000, 200};
+/// The mountain car's (rl/presets.hpp): Ornstein-Uhlenbeck exploration σ 0.5, the known
+/// transition reward; five seeds of 10⁵ real steps, evaluated every 1000 steps; 90 is
+/// "solved" (rl::kMountainCarThreshold).
+inline constexpr EnvDefaults kMountainCarDefaults{"mountain_car", rl::mountain_car_config, "0-4", 1000000, 100000,
+                                                  rl::kMountainCarThreshold};
 
 /// What one invocation runs. Defaults = the no-flag command on the environment of
 /// `defaults` (the paper's comparison on the pendulum).
@@ -128,7 +133,7 @@ inline void bind_gp(ConfigBinder& b, const std::string& p, gp::SparseOnlineGPCon
 /// Every configuration field, under its own name.
 inline void bind_all(ConfigBinder& b, Settings& s) {
   // The comparison.
-  b.bind("env", s.env, "environment: pendulum or lunar_lander (whose defaults differ: rl/presets.hpp)");
+  b.bind("env", s.env, "environment: pendulum, mountain_car or lunar_lander (whose defaults differ: rl/presets.hpp)");
   b.bind("algo", s.algo,
          "pggpm, ddpg, ddpg_matched (DDPG at model_updates_per_step updates per real step), both (pggpm and ddpg) "
          "or all (the three)");
