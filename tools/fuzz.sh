@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 # The libFuzzer targets in fuzz/ (every record loader and the JSON config) under
 # AddressSanitizer + UndefinedBehaviorSanitizer, with clang 14:
-#   tools/fuzz.sh [SECONDS_PER_TARGET]     default 15: six targets, about 1.5 min (CI)
+#   tools/fuzz.sh [SECONDS_PER_TARGET]     default 15: seven targets, about 2 min (CI)
 # Builds each fuzz/fuzz_*.cpp into build/fuzz/, starts its corpus from a valid input
 # (the target writes it when PGGPM_FUZZ_SEED_DIR is set), fuzzes it for the given time
 # and prints one line per target: executions, corpus size, verdict. A crash, a leak, a
@@ -15,13 +15,13 @@ bash tools/setup.sh --fuzz
 out=build/fuzz
 mkdir -p "$out"
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -Iinclude -Iapps/common -Iapps/train_pendulum -isystem /usr/include/eigen3)
+       -Iinclude -Iapps/common -Iapps/train_pendulum -Itests/support -isystem /usr/include/eigen3)
 status=0
 # Build the stale targets, as many at a time as there are cores.
 stale=()
 for src in fuzz/fuzz_*.cpp; do
   name=$(basename "$src" .cpp)
-  if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include apps/common apps/train_pendulum fuzz -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
+  if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include apps/common apps/train_pendulum fuzz tests/support -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
     stale+=("$src")
   fi
 done

@@ -16,10 +16,13 @@
 // - Sources: kBounds uses fixed ranges known from the environment (centre, half-width);
 //   kStatistics uses the mean and standard deviation of the first batch the model is fitted
 //   on and then freezes them, so the model never changes units under its own basis.
+// Every way of making one (bounds, samples, a record) refuses an offset or scale beyond
+// max_magnitude().
 
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/io/binary.hpp"
@@ -52,9 +55,10 @@ class AffineScaling {
       PGGPM_ENSURE(std::isfinite(low[i]) && std::isfinite(high[i]) && high[i] > low[i],
                    "AffineScaling: bounds[%lld] = [%g, %g] must be finite with high > low", static_cast<long long>(i),
                    low[i], high[i]);
-      s.offset_[i] = static_cast<Scalar>(0.5 * (low[i] + high[i]));
-      s.scale_[i] = static_cast<Scalar>(0.5 * (high[i] - low[i]));
+      s.offset_[i] = static_cast<Scalar>(0.5 * low[i] + 0.5 * high[i]);
+      s.scale_[i] = static_cast<Scalar>(0.5 * high[i] - 0.5 * low[i]);
     }
+    s.check("AffineScaling: bounds");
     return s;
   }
 
@@ -74,6 +78,7 @@ class AffineScaling {
       s.offset_[i] = static_cast<Scalar>(mean);
       s.scale_[i] = static_cast<Scalar>(sd > min_scale ? sd : 1.0);
     }
+    s.check("AffineScaling: samples");
     return s;
   }
 
@@ -107,15 +112,34 @@ class AffineScaling {
     r.matrix(scale, dim(), 1);
     PGGPM_ENSURE(offset.allFinite() && (scale.array() > 0).all() && scale.allFinite(),
                  "%s: corrupt scaling (non-finite offset or non-positive scale)", r.what());
+    AffineScaling tmp(dim());
+    tmp.offset_ = offset;
+    tmp.scale_ = scale;
+    tmp.check(r.what());
     offset_ = offset;
     scale_ = scale;
   }
+
+  /// The largest |offset| and scale, and the inverse of the smallest scale, a scaling
+  /// holds: max^(1/4) of Scalar (1.2e77 for double), so that a prediction bounded as the
+  /// GP bounds it (gp/sparse_online_gp.hpp) maps back to finite values and variances.
+  static Scalar max_magnitude() { return std::sqrt(std::sqrt(std::numeric_limits<Scalar>::max())); }
 
   friend bool operator==(const AffineScaling& a, const AffineScaling& b) {
     return a.offset_ == b.offset_ && a.scale_ == b.scale_;
   }
 
  private:
+  void check(const char* what) const {
+    const Scalar b = max_magnitude();
+    for (Eigen::Index i = 0; i < dim(); ++i)
+      PGGPM_ENSURE(std::abs(offset_[i]) <= b && scale_[i] <= b && scale_[i] >= 1 / b,
+                   "%s: scaling[%lld] has offset %g and scale %g; a scaling holds |offset| <= %g and a scale in "
+                   "[%g, %g]",
+                   what, static_cast<long long>(i), static_cast<double>(offset_[i]), static_cast<double>(scale_[i]),
+                   static_cast<double>(b), static_cast<double>(1 / b), static_cast<double>(b));
+  }
+
   Vector offset_, scale_;
 };
 

@@ -43,7 +43,10 @@
 //
 // Targets: every entry of y − f0 must stay below √(largest Scalar) in magnitude (about
 // 1.3e154 for double, 1.8e19 for float); larger targets would overflow the update's
-// products and are refused (scale them, gp/scaling.hpp).
+// products and are refused (scale them, gp/scaling.hpp). The posterior mean μ − f0 is
+// kept within the same bound: a sample whose update would move it beyond is refused
+// too (checked before anything changes), so that the records' loaders can hold every
+// model to it.
 //
 // Threading: predict() is const but writes per-object scratch buffers and the α cache;
 // do not call it concurrently on one object (copy the model per thread). Nothing
@@ -136,7 +139,6 @@ class SparseOnlineGP {
   /// periodic drift check) ran and succeeded.
   [[nodiscard]] AddResult add(const Eigen::Ref<const Input>& x, const Eigen::Ref<const Output>& y) {
     validate_sample(x, y);
-    ++stats_.updates;
     const Eigen::Index m = size_;
     auto k = k_.head(m);
     kernel_.column(basis_.topRows(m), x, k);
@@ -151,7 +153,7 @@ class SparseOnlineGP {
 
     AddResult result;
     if (novel && (m < settings_.budget || settings_.budget_full == BudgetPolicy::kReplace)) {
-      grow(x, y, delta2, pivot);
+      if (!grow(x, y, delta2, pivot)) refuse_mean_beyond_bound();
       if (size_ > settings_.budget) {
         remove(lowest_score_index());
         result.outcome = AddOutcome::kReplaced;
@@ -161,13 +163,14 @@ class SparseOnlineGP {
         ++stats_.added;
       }
     } else if (settings_.non_novel == NonNovelPolicy::kProject && m > 0) {
-      project(y, std::max(delta2, Scalar(0)));
+      if (!project(y, std::max(delta2, Scalar(0)))) refuse_mean_beyond_bound();
       result.outcome = AddOutcome::kProjected;
       ++stats_.projected;
     } else {
       result.outcome = AddOutcome::kDiscarded;
       ++stats_.discarded;
     }
+    ++stats_.updates;
     if (settings_.drift_check_interval > 0 && ++since_check_ >= settings_.drift_check_interval) {
       since_check_ = 0;
       if (check_drift() > settings_.drift_tolerance)
@@ -456,7 +459,9 @@ class SparseOnlineGP {
 
   // Grows the basis by x (docs/spec.md §4.3): k_ holds k, q_ q = K⁻¹k, c_ the
   // representation's solve scratch.
-  void grow(const Eigen::Ref<const Input>& x, const Eigen::Ref<const Output>& y, Scalar delta2, Scalar pivot) {
+  // False (and nothing changed) if the update would take μ − f0 beyond the bound.
+  [[nodiscard]] bool grow(const Eigen::Ref<const Input>& x, const Eigen::Ref<const Output>& y, Scalar delta2,
+                          Scalar pivot) {
     const Eigen::Index m = size_;
     auto q = q_.head(m);
     auto h = h_.head(m);
@@ -466,6 +471,7 @@ class SparseOnlineGP {
     const Scalar c = std::max(delta2, Scalar(0)) + std::max(q.dot(h), Scalar(0));
     const Scalar sy2 = c + noise_;
     err_ = (y - prior_mean_ - yhat_) / sy2;
+    if (!mean_update_fits(m, h) || !within_mean_bound((yhat_ + c * err_).cwiseAbs().maxCoeff())) return false;
     // μ ← [μ; ŷ] + [h; c] eᵀ/σy²  (17b);  Σ ← [[Σ, h], [hᵀ, c]] − [h; c][h; c]ᵀ/σy²  (17c).
     mean_.topRows(m).noalias() += h * err_.transpose();
     mean_.row(m) = (yhat_ + c * err_).transpose();
@@ -476,10 +482,11 @@ class SparseOnlineGP {
     basis_.row(m) = x.transpose();
     ++size_;
     alpha_fresh_ = false;
+    return true;
   }
 
   // Projected update (Csató & Opper): f(x) ≈ qᵀf_X with q = K⁻¹k in q_.
-  void project(const Eigen::Ref<const Output>& y, Scalar delta2) {
+  [[nodiscard]] bool project(const Eigen::Ref<const Output>& y, Scalar delta2) {
     const Eigen::Index m = size_;
     auto q = q_.head(m);
     auto h = h_.head(m);
@@ -488,9 +495,35 @@ class SparseOnlineGP {
     const Scalar residual = settings_.projected_residual ? delta2 : Scalar(0);
     const Scalar sy2 = std::max(q.dot(h), Scalar(0)) + residual + noise_;
     err_ = (y - prior_mean_ - yhat_) / sy2;
+    if (!mean_update_fits(m, h)) return false;
     mean_.topRows(m).noalias() += h * err_.transpose();
     cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(h, -Scalar(1) / sy2);
     alpha_fresh_ = false;
+    return true;
+  }
+
+  // |v| within the bound on μ − f0 (max_target_magnitude(), less a few ε for the
+  // rounding of the update that follows); false for NaN.
+  static bool within_mean_bound(Scalar v) { return v <= max_target_magnitude() * (1 - 8 * kEpsilon); }
+  static constexpr Scalar kEpsilon = std::numeric_limits<Scalar>::epsilon();
+
+  // Whether μ + h eᵀ (e in err_) stays within the bound, before it is applied. O(mD).
+  template <class H>
+  bool mean_update_fits(Eigen::Index m, const H& h) const {
+    for (Eigen::Index d = 0; d < output_dim_; ++d)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (!within_mean_bound(std::abs(mean_(i, d) + h[i] * err_[d]))) return false;
+    return true;
+  }
+
+  // add()'s refusal of a sample whose update would take μ − f0 beyond the bound the
+  // records keep (gp/sparse_online_gp_io.hpp); nothing has changed.
+  [[noreturn]] void refuse_mean_beyond_bound() const {
+    PGGPM_ENSURE(false,
+                 "SparseOnlineGP::add: the sample would move the posterior mean beyond %g from the prior mean (scale "
+                 "the targets)",
+                 static_cast<double>(max_target_magnitude()));
+    std::abort();
   }
 
   // Smallest ‖α_i‖² / (K⁻¹)_ii (the RKHS norm of the mean change removing i makes).

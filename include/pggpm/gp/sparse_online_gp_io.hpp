@@ -4,9 +4,17 @@
 // load in memory and to files. Round-trips bit for bit. load() checks everything before
 // it allocates or changes the model: dimensions and scalar width, every configuration
 // field (the budget against the memory it would need), sizes against the budget, and
-// that every stored number is finite; a refused record leaves the model as it was.
+// every stored number against the bound the model keeps when it is built and updated:
+// the drift-check counter below its interval, |μ − f0| ≤ √(largest Scalar) (what add()
+// accepts as a target), |Σ_ij| within 2σn², the Cholesky factor's entries within
+// 2√(α + jitter) and its pivots above half their floor, K⁻¹ (paper mode) and diag(K⁻¹)
+// within max^(1/4), the jitter within what refactorisations can raise it to. So a
+// record that loads predicts finite values and saves a record that loads again
+// (tests/gp/test_sparse_online_gp.cpp, fuzz/fuzz_gp_load.cpp). A refused record leaves
+// the model as it was.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -100,11 +108,17 @@ struct SparseOnlineGPRecord {
     const auto m = r.pod<std::int64_t>();
     PGGPM_ENSURE(m >= 0 && m <= c.budget, "GP model: stored basis size %lld outside [0, budget %lld]",
                  static_cast<long long>(m), static_cast<long long>(c.budget));
+    // add() counts up to the interval and then restarts at 0; the counter never reaches it.
     const auto since = r.pod<std::int64_t>();
-    PGGPM_ENSURE(since >= 0, "GP model: negative drift-check counter %lld", static_cast<long long>(since));
+    const std::int64_t since_end = std::max<std::int64_t>(c.drift_check_interval, 1);
+    PGGPM_ENSURE(since >= 0 && since < since_end, "GP model: drift-check counter %lld outside [0, %lld)",
+                 static_cast<long long>(since), static_cast<long long>(since_end));
+    // A refactorisation raises the jitter x10 only while K + jI fails to factorise, which
+    // it cannot once jI exceeds the Gram matrix's off-diagonal row sums (m·α).
     const auto jitter = r.pod<Scalar>();
-    PGGPM_ENSURE(std::isfinite(jitter) && jitter >= 0, "GP model: jitter in use %g is not a finite value >= 0",
-                 static_cast<double>(jitter));
+    const double max_jitter = std::max(c.jitter, 10.0 * static_cast<double>(c.budget + 1) * c.kernel.signal_variance);
+    PGGPM_ENSURE(std::isfinite(jitter) && jitter >= 0 && static_cast<double>(jitter) <= max_jitter,
+                 "GP model: jitter in use %g is outside [0, %g]", static_cast<double>(jitter), max_jitter);
     SparseOnlineGPStats s;
     s.updates = r.pod<std::uint64_t>();
     s.added = r.pod<std::uint64_t>();
@@ -126,25 +140,36 @@ struct SparseOnlineGPRecord {
     auto basis = tmp.basis_.topRows(m);
     r.matrix_into(basis);
     expect_finite(basis, "basis points");
+    // Each stored value within the bound the updates keep (the header's "Bounds" note).
+    const Scalar big = GP::max_target_magnitude(), huge = max_factor_magnitude();
     auto mean = tmp.mean_.topRows(m);
     r.matrix_into(mean);
-    expect_finite(mean, "posterior mean");
+    expect_within(mean, big, "posterior mean");
+    // A basis point enters Σ with variance cσn²/(c + σn²) < σn², and the later updates
+    // only shrink Σ (positive semi-definite), so |Σ_ij| ≤ σn²; the factor 2 is rounding room.
+    const Scalar alpha = tmp.kernel_.diagonal();
     for (Eigen::Index j = 0; j < m; ++j) {
       auto seg = tmp.cov_.col(j).segment(j, m - j);
       r.matrix_into(seg);
-      expect_finite(seg, "posterior covariance");
+      expect_within(seg, 2 * tmp.noise_, "posterior covariance");
     }
+    // kCholesky: the rows of L have norm √(α + jitter), and every pivot passed the floor
+    // it was added with; kRecursiveInverse: Q = K⁻¹ has a positive diagonal.
     auto& lower = tmp.inverse_.lower();
+    const bool cholesky = c.mode == UpdateMode::kCholesky;
+    const Scalar row_bound = 2 * std::sqrt(alpha + jitter);
     for (Eigen::Index j = 0; j < m; ++j) {
       auto seg = lower.col(j).segment(j, m - j);
       r.matrix_into(seg);
-      expect_finite(seg, c.mode == UpdateMode::kCholesky ? "Cholesky factor" : "inverse Gram matrix");
-      PGGPM_ENSURE(c.mode != UpdateMode::kCholesky || seg[0] > 0,
-                   "GP model: Cholesky factor has a non-positive pivot at %lld", static_cast<long long>(j));
+      expect_within(seg, cholesky ? row_bound : huge, cholesky ? "Cholesky factor" : "inverse Gram matrix");
+      const Scalar floor = detail::pivot_floor(j, alpha + jitter);
+      PGGPM_ENSURE(!cholesky || (seg[0] > 0 && seg[0] * seg[0] >= floor / 2),
+                   "GP model: Cholesky factor has a pivot %g at %lld, below its floor %g", static_cast<double>(seg[0]),
+                   static_cast<long long>(j), static_cast<double>(std::sqrt(floor)));
     }
     auto dq = tmp.inverse_.stored_inverse_diagonal().head(m);
     r.matrix_into(dq);
-    expect_finite(dq, "inverse diagonal");
+    expect_within(dq, huge, "inverse diagonal");
     r.expect_end();
     tmp.size_ = m;
     tmp.since_check_ = since;
@@ -152,6 +177,18 @@ struct SparseOnlineGPRecord {
     tmp.stats_ = s;
     tmp.alpha_fresh_ = m == 0;
     gp = std::move(tmp);
+  }
+
+  // Bound of Q = K⁻¹, the inverse diagonal: max^(1/4), so that products of two such
+  // values with bounded data stay finite.
+  static Scalar max_factor_magnitude() { return std::sqrt(GP::max_target_magnitude()); }
+
+  template <class Derived>
+  static void expect_within(const Eigen::MatrixBase<Derived>& values, Scalar bound, const char* what) {
+    expect_finite(values, what);
+    PGGPM_ENSURE(values.size() == 0 || values.cwiseAbs().maxCoeff() <= bound,
+                 "GP model: the stored %s holds %g, beyond the largest magnitude the model keeps (%g)", what,
+                 static_cast<double>(values.cwiseAbs().maxCoeff()), static_cast<double>(bound));
   }
 
   template <class Derived>
