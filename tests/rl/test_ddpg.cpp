@@ -13,6 +13,8 @@ namespace {
 
 using Md = Eigen::MatrixXd;
 using Vd = Eigen::VectorXd;
+using Mf = Eigen::MatrixXf;
+using Vf = Eigen::VectorXf;
 
 using test::central_differences;
 using test::relative_error;
@@ -296,6 +298,96 @@ TEST(DDPGActor, MatchesTheAgentPerColumnAcrossChunks) {
   }
   Md wrong(2, 10);
   EXPECT_THROW(actor(obs, wrong), Error);
+}
+
+// An update whose critic loss is not finite (rewards near the float range) is refused
+// before anything changes: the agent, TD3's smoothing generator included, is byte for
+// byte as before, and its next update is the one it would have made without it.
+TEST(DDPGDivergence, ARefusedUpdateLeavesTheAgentAsItWas) {
+  DDPGConfig c = small_config();
+  c.twin_critics = true;
+  c.target_policy_noise = 0.2;
+  c.target_noise_clip = 0.5;
+  c.batch_size = 6;
+  const Vf low = Vf::Constant(2, -2.0f), high = (Vf(2) << 2.0f, 0.5f).finished();
+  Pcg64 rng_a(3), rng_b(3);
+  DDPG<float> a(3, low.cast<double>(), high.cast<double>(), c, rng_a);
+  DDPG<float> b(3, low.cast<double>(), high.cast<double>(), c, rng_b);
+  Pcg64 data(11);
+  ReplayBatch<float> good(3, 2, 6), bad(3, 2, 6);
+  for (ReplayBatch<float>* batch : {&good, &bad}) {
+    for (Eigen::Index i = 0; i < batch->observations.size(); ++i) {
+      batch->observations.data()[i] = static_cast<float>(data.uniform(-1.0, 1.0));
+      batch->next_observations.data()[i] = static_cast<float>(data.uniform(-1.0, 1.0));
+    }
+    for (Eigen::Index i = 0; i < batch->actions.size(); ++i) batch->actions.data()[i] = 0.25f;
+    batch->rewards.setConstant(-1.0f);
+    batch->terminated.setZero();
+  }
+  bad.rewards.setConstant(3e38f);  // finite, but (Q - y)^2 overflows
+  a.update(good);
+  b.update(good);
+  const std::string before = a.save();
+  ASSERT_EQ(before, b.save());
+  try {
+    a.update(bad);
+    FAIL() << "an update toward rewards of 3e38 was applied";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("DDPG diverged at update 2 (critic loss inf); the update was not applied"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(a.save(), before);
+  EXPECT_EQ(a.updates(), 1u);
+  a.update(good);
+  b.update(good);
+  EXPECT_EQ(a.save(), b.save());
+}
+
+// A step that makes the parameters non-finite (a critic learning rate of 1e30: the
+// critic's loss is finite, its stepped weights overflow the actor's loss) cannot be
+// undone cheaply: the agent is marked diverged, and every later call is refused until
+// load() restores a saved state.
+TEST(DDPGDivergence, ADivergedAgentRefusesFurtherCallsUntilLoad) {
+  DDPGConfig c = small_config();
+  c.critic_learning_rate = 1e30;
+  Pcg64 rng(1);
+  DDPG<float> agent(3, Vd::Constant(1, -2), Vd::Constant(1, 2), c, rng);
+  ReplayBatch<float> batch(3, 1, 6);
+  batch.observations.setConstant(0.5f);
+  batch.actions.setConstant(1.0f);
+  batch.rewards.setConstant(-3.0f);
+  batch.next_observations.setConstant(0.25f);
+  batch.terminated.setZero();
+  const std::string fresh = agent.save();
+  std::uint64_t done = 0;
+  std::string message;
+  try {
+    for (; done < 100; ++done) agent.update(batch);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  ASSERT_FALSE(message.empty()) << "100 updates at critic learning rate 1e30 stayed finite";
+  ASSERT_NE(message.find("the agent is unusable until load()"), std::string::npos) << message;
+  EXPECT_EQ(agent.updates(), done + 1);
+  Vf obs = Vf::Constant(3, 0.5f), act(1);
+  Mf obs_batch = Mf::Constant(3, 2, 0.5f), act_batch(1, 2);
+  const auto unusable = [&](auto&& call) {
+    try {
+      call();
+      ADD_FAILURE() << "a diverged agent took a call";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("is unusable (load() a saved state)"), std::string::npos) << e.what();
+    }
+  };
+  unusable([&] { agent.update(batch); });
+  unusable([&] { agent.act(obs, act); });
+  unusable([&] { agent.act_batch(obs_batch, act_batch); });
+  unusable([&] { (void)agent.save(); });
+  agent.load(fresh);
+  EXPECT_EQ(agent.save(), fresh);
+  EXPECT_NO_THROW(agent.act(obs, act));
+  EXPECT_TRUE(act.allFinite());
 }
 
 }  // namespace

@@ -266,6 +266,7 @@ class DDPG {
   /// The deterministic policy π(s) for one observation (any real scalar type).
   template <class DerivedObs, class DerivedAct>
   void act(const Eigen::MatrixBase<DerivedObs>& observation, Eigen::MatrixBase<DerivedAct>& action) {
+    require_usable();
     PGGPM_ENSURE(observation.size() == observation_dim_ && action.size() == action_dim_,
                  "DDPG::act: observation has %lld entries (expected %lld), action %lld (expected %lld)",
                  static_cast<long long>(observation.size()), static_cast<long long>(observation_dim_),
@@ -309,6 +310,7 @@ class DDPG {
 
   /// π(s) for a batch of observations (S×n) into actions (A×n).
   void act_batch(const Eigen::Ref<const Matrix>& observations, Eigen::Ref<Matrix> actions) {
+    require_usable();
     PGGPM_ENSURE(actions.rows() == action_dim_ && actions.cols() == observations.cols(),
                  "DDPG::act_batch: actions are %lldx%lld, expected %lldx%lld", static_cast<long long>(actions.rows()),
                  static_cast<long long>(actions.cols()), static_cast<long long>(action_dim_),
@@ -320,6 +322,7 @@ class DDPG {
   /// π'(s), the target actor, for a batch of observations (S×n) into actions (A×n), in
   /// the environment's units (value expansion rolls the model out with it).
   void target_act_batch(const Eigen::Ref<const Matrix>& observations, Eigen::Ref<Matrix> actions) {
+    require_usable();
     PGGPM_ENSURE(actions.rows() == action_dim_ && actions.cols() == observations.cols(),
                  "DDPG::target_act_batch: actions are %lldx%lld, expected %lldx%lld",
                  static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
@@ -331,17 +334,27 @@ class DDPG {
   /// One DDPG step on `batch` (any size 1..batch_size): critic step (both critics with
   /// twin_critics), then, when actor_update_due(), actor step and soft target updates.
   /// Runs with denormals flushed to zero (nn/denormals.hpp), restored on return.
+  ///
+  /// A diverging update (a loss, a gradient or a stepped parameter not finite) throws
+  /// pggpm::Error naming the update and the cause. When the critic's loss or gradient is
+  /// not finite, which is checked before anything changes, the agent is left exactly as it
+  /// was (the smoothing generator included); when only the actor's step or the stepped
+  /// parameters are, the agent is marked diverged and every further update(), act*(),
+  /// compute_targets() and save() is refused until load() restores a saved state.
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch) {
+    require_usable();
     const nn::ScopedFlushDenormals flush;
     const Index n = check_batch(batch);
+    if (smoothing_rng_) smoothing_rng_before_ = *smoothing_rng_;
     auto y = targets_.leftCols(n);
     compute_targets(batch, y);
-    return update_toward(batch, y);
+    return update_toward(batch, y, smoothing_rng_ ? &smoothing_rng_before_ : nullptr);
   }
 
   /// The same step toward the caller's critic targets y (1×n), e.g. value-expanded ones
   /// (rl/model/value_expansion.hpp); update(batch) is this with compute_targets(batch).
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& targets) {
+    require_usable();
     const Index n = check_batch(batch);
     PGGPM_ENSURE(targets.size() == n, "DDPG::update: %lld targets for a batch of %lld",
                  static_cast<long long>(targets.size()), static_cast<long long>(n));
@@ -389,6 +402,7 @@ class DDPG {
 
   /// y = r + γ(1 − d) V'(s') into `targets` (1×n), V' as target_value().
   void compute_targets(const ReplayBatch<Scalar>& batch, Eigen::Ref<Row> targets) {
+    require_usable();
     const Index n = check_batch(batch);
     PGGPM_ENSURE(targets.size() == n, "DDPG::compute_targets: targets has %lld entries, batch %lld",
                  static_cast<long long>(targets.size()), static_cast<long long>(n));
@@ -452,7 +466,8 @@ class DDPG {
   /// After an update: a non-finite loss or parameter means the agent diverged (a learning
   /// rate too large, a poisoned sample). The run cannot continue; the message names the
   /// update and the cause, so it is not mistaken for a later error (a NaN action).
-  void check_finite(const DDPGUpdateStats& stats) const {
+  /// The agent is then marked diverged (update()'s note).
+  void check_finite(const DDPGUpdateStats& stats) {
     const char* cause = nullptr;
     char loss[64];
     if (!std::isfinite(stats.critic_loss)) {
@@ -468,8 +483,9 @@ class DDPG {
     } else if (critic2_ && !critic2_->parameters().allFinite()) {
       cause = "second critic parameters not finite";
     }
-    PGGPM_ENSURE(cause == nullptr, "DDPG diverged at update %llu (%s)", static_cast<unsigned long long>(updates_),
-                 cause ? cause : "");
+    diverged_ = cause != nullptr;
+    PGGPM_ENSURE(cause == nullptr, "DDPG diverged at update %llu (%s); the agent is unusable until load()",
+                 static_cast<unsigned long long>(updates_), cause ? cause : "");
   }
 
   void soft_update_targets() {
@@ -489,6 +505,7 @@ class DDPG {
   /// and optimiser; the smoothing generator). (The rest of the configuration is the
   /// caller's; load() checks the shapes.)
   std::string save() const {
+    require_usable();
     io::BinaryWriter w(kTag, kVersion);
     w.matrix(action_low_);
     w.matrix(action_high_);
@@ -587,6 +604,7 @@ class DDPG {
     }
     if (smoothing_rng_) smoothing_rng_ = smoothing_rng;
     updates_ = updates;
+    diverged_ = false;
   }
 
   static nn::MLPShape actor_shape(Index observation_dim, Index action_dim, const DDPGConfig& c) {
@@ -610,9 +628,21 @@ class DDPG {
 
  private:
   /// update()'s step toward the critic targets y (under the caller's ScopedFlushDenormals).
-  DDPGUpdateStats update_toward(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& y) {
+  /// `rng_before` is the smoothing generator before compute_targets() drew from it.
+  DDPGUpdateStats update_toward(const ReplayBatch<Scalar>& batch, const Eigen::Ref<const Row>& y,
+                                const Pcg64* rng_before = nullptr) {
     DDPGUpdateStats stats;
     stats.critic_loss = critic_loss_and_gradient(batch, y);
+    // Nothing has changed yet (but the generator): a non-finite critic loss or gradient
+    // is refused here, so the agent stays as it was.
+    if (!std::isfinite(stats.critic_loss) || !critic_.gradient().allFinite() ||
+        (critic2_ && !critic2_->gradient().allFinite())) {
+      if (rng_before) *smoothing_rng_ = *rng_before;
+      char cause[64] = "critic gradient not finite";
+      if (!std::isfinite(stats.critic_loss)) std::snprintf(cause, sizeof(cause), "critic loss %g", stats.critic_loss);
+      PGGPM_ENSURE(false, "DDPG diverged at update %llu (%s); the update was not applied",
+                   static_cast<unsigned long long>(updates_ + 1), cause);
+    }
     critic_optimizer_.step(critic_.parameters(), critic_.gradient());
     if (critic2_) critic2_optimizer_->step(critic2_->parameters(), critic2_->gradient());
     stats.actor_updated = actor_update_due();
@@ -626,6 +656,11 @@ class DDPG {
     ++updates_;
     check_finite(stats);
     return stats;
+  }
+
+  void require_usable() const {
+    PGGPM_ENSURE(!diverged_, "DDPG: the agent diverged at update %llu and is unusable (load() a saved state)",
+                 static_cast<unsigned long long>(updates_));
   }
 
   Index check_batch(const ReplayBatch<Scalar>& batch) const {
@@ -677,6 +712,8 @@ class DDPG {
   std::optional<Network> critic2_, target_critic2_;  // twin_critics only
   std::optional<nn::Adam<Scalar>> critic2_optimizer_;
   std::optional<Pcg64> smoothing_rng_;  // target_policy_noise > 0 only
+  Pcg64 smoothing_rng_before_{0};       // update()'s copy of it, restored when an update is refused
+  bool diverged_ = false;               // a step made the agent non-finite (update_toward)
   Matrix smoothed_actions_;             // ã (A×batch), target_policy_noise > 0 only
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
   Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
