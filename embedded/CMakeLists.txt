@@ -6,6 +6,7 @@
 #   pggpm_compare_actions     actions computed elsewhere vs this build's FrozenPolicy
 #   pggpm_compare_gp          GP predictions computed elsewhere vs this build's library
 # ctest:
+#   embedded.export_c.longest_name  the longest accepted name: the whole header, compiled as C99
 #   embedded.c_interface      the exported header compiled as C99 (-Wall -Werror), run on
 #                             1000 recorded observations, compared with the library
 #   embedded.cortex_m4.*      the bare-metal image built with arm-none-eabi-g++, run under
@@ -44,6 +45,12 @@ target_include_directories(c_policy_check PRIVATE ${_header_dir})
 set_target_properties(c_policy_check PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(c_policy_check PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(c_policy_check PRIVATE m)
+
+# The longest name the exporter accepts gives the whole header, and it compiles as C99.
+add_test(NAME embedded.export_c.longest_name
+  COMMAND ${CMAKE_COMMAND} -DEXPORT=$<TARGET_FILE:pggpm_export_c> -DCC=${CMAKE_C_COMPILER}
+          -DPOLICY=${PGGPM_EMBEDDED_POLICY} -DREFERENCE=${_header_dir}/pendulum_policy.h -DREFERENCE_NAME=pendulum_policy
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/longest_name -P ${CMAKE_CURRENT_SOURCE_DIR}/check_export_name.cmake)
 
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
 add_test(NAME embedded.c_interface

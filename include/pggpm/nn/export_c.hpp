@@ -19,6 +19,7 @@
 // PGGPM_ENSURE.
 
 #include <cctype>
+#include <cstddef>
 #include <cstdio>
 #include <string>
 
@@ -27,22 +28,36 @@
 
 namespace pggpm::nn {
 
-/// The C99 header for `policy`; `name` (a C identifier) prefixes every symbol and,
-/// upper-cased, every macro. `source` is quoted in the header's first comment.
+/// The longest `name` export_c_header() takes: with the longest suffix it appends
+/// ("_HIDDEN_ACTIVATION", 18 characters) every identifier stays within the 63 initial
+/// characters C99 guarantees significant (C99 5.2.4.1).
+inline constexpr std::size_t kMaxExportNameLength = 63 - 18;
+
+/// The C99 header for `policy`; `name` (a C identifier of at most kMaxExportNameLength
+/// characters) prefixes every symbol and, upper-cased, every macro. `source` is quoted
+/// in the header's first comment.
 inline std::string export_c_header(const FrozenPolicy& policy, const std::string& name, const std::string& source) {
   PGGPM_ENSURE(!name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_'),
                "export_c_header: '%s' is not a C identifier", name.c_str());
   for (char ch : name)
     PGGPM_ENSURE(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_',
                  "export_c_header: '%s' is not a C identifier", name.c_str());
+  PGGPM_ENSURE(name.size() <= kMaxExportNameLength,
+               "export_c_header: the name has %zu characters, at most %zu (so that every identifier stays within the "
+               "63 characters C99 keeps significant)",
+               name.size(), kMaxExportNameLength);
   std::string upper = name;
   for (char& ch : upper) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
 
   std::string out;
-  char line[256];
+  // Each line is formatted at its full length (a fixed buffer would cut long names).
   auto emit = [&](const char* fmt, auto... args) {
-    std::snprintf(line, sizeof line, fmt, args...);
-    out += line;
+    const int n = std::snprintf(nullptr, 0, fmt, args...);
+    PGGPM_ASSERT(n >= 0);
+    const std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(n) + 1);
+    std::snprintf(&out[at], static_cast<std::size_t>(n) + 1, fmt, args...);
+    out.resize(at + static_cast<std::size_t>(n));
   };
   const int layers = policy.num_layers();
   const float* base = policy.parameters();
