@@ -13,12 +13,17 @@
 //
 // JSON keys are the flag names without "--". Unknown keys, wrong types (a string for a
 // number, a fraction for an integer, an out-of-range integer, a non-boolean for a bool,
-// an unknown enum name) and malformed files are errors naming the key (std::invalid_argument).
+// an unknown enum name) and malformed files are errors naming the key (std::invalid_argument);
+// NaN, infinities (unless bound with allow_infinity) and integers beyond their type are
+// refused on the command line too (CLI11's ValidationError naming the flag), so every
+// value accepted is one config.json repeats.
 // find_config_path() extracts "--config FILE" / "--config=FILE" before CLI11 runs.
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -43,26 +48,66 @@ inline nlohmann::json json_number(double v) {
   return v;
 }
 
+/// A CLI11 check for what CLI11 2.1's own conversion lets through: an integer beyond
+/// the range of T (which it saturates: 99999999999999999999 became INT64_MAX), and NaN
+/// or, unless `allow_infinity`, an infinity for a floating-point T (which config.json
+/// could not repeat). T may be a vector: each element is checked.
+namespace detail {
+template <class T>
+struct element {
+  using type = T;
+};
+template <class T>
+struct element<std::vector<T>> {
+  using type = T;
+};
+}  // namespace detail
+
+template <class T>
+CLI::Validator strict_number(bool allow_infinity = false) {
+  using E = typename detail::element<T>::type;
+  return CLI::Validator(
+      [allow_infinity](std::string& given) -> std::string {
+        const char* text = given.c_str();
+        char* end = nullptr;
+        errno = 0;
+        if constexpr (std::is_integral_v<E> && !std::is_same_v<E, bool>) {
+          if constexpr (std::is_signed_v<E>) (void)std::strtoll(text, &end, 10);
+          else (void)std::strtoull(text, &end, 10);
+          if (end != text && errno == ERANGE) return given + " is out of range";
+        } else if constexpr (std::is_floating_point_v<E>) {
+          const double v = std::strtod(text, &end);
+          if (end != text && std::isnan(v)) return "NaN is not a value";
+          if (end != text && std::isinf(v) && !allow_infinity) return given + " is not a finite number";
+        }
+        return std::string();
+      },
+      "", "strict_number");
+}
+
 class ConfigBinder {
  public:
   using Json = nlohmann::json;
 
-  /// Binds a number, bool, string or vector of numbers to `name`.
+  /// Binds a number, bool, string or vector of numbers to `name`. NaN is refused from the
+  /// command line and the file alike (config.json writes it as null, which it cannot read
+  /// back), and so are infinities unless `allow_infinity` (a field where inf means
+  /// "never").
   template <class T>
-  void bind(const std::string& name, T& value, const std::string& help) {
+  void bind(const std::string& name, T& value, const std::string& help, bool allow_infinity = false) {
     Field f;
     f.name = name;
     f.help = help;
-    f.from_json = [&value, name](const Json& j) { value = convert<T>(j, name); };
+    f.from_json = [&value, name, allow_infinity](const Json& j) { value = convert<T>(j, name, allow_infinity); };
     f.to_json = [&value]() {
       if constexpr (std::is_floating_point_v<T>) return json_number(static_cast<double>(value));
       else return Json(value);
     };
-    f.add_cli = [&value, name, help](CLI::App& app) {
+    f.add_cli = [&value, name, help, allow_infinity](CLI::App& app) {
       if constexpr (std::is_same_v<T, bool>) {
         app.add_option("--" + name, value, help + " (true/false)")->capture_default_str();
       } else {
-        app.add_option("--" + name, value, help)->capture_default_str();
+        app.add_option("--" + name, value, help)->capture_default_str()->check(strict_number<T>(allow_infinity));
       }
     };
     add(std::move(f));
@@ -227,7 +272,7 @@ class ConfigBinder {
   }
 
   template <class T>
-  static T convert(const Json& j, const std::string& name) {
+  static T convert(const Json& j, const std::string& name, bool allow_infinity = false) {
     if constexpr (std::is_same_v<T, bool>) {
       if (!j.is_boolean()) throw std::invalid_argument("config key '" + name + "': expected a boolean, got " + kind(j));
       return j.get<bool>();
@@ -259,8 +304,11 @@ class ConfigBinder {
     } else if constexpr (std::is_floating_point_v<T>) {
       if (j.is_string()) {  // JSON has no infinity: accept the strings "inf" / "-inf"
         const std::string s = j.get<std::string>();
-        if (s == "inf" || s == "infinity") return std::numeric_limits<T>::infinity();
-        if (s == "-inf" || s == "-infinity") return -std::numeric_limits<T>::infinity();
+        const bool inf = s == "inf" || s == "infinity", minus_inf = s == "-inf" || s == "-infinity";
+        if ((inf || minus_inf) && !allow_infinity)
+          throw std::invalid_argument("config key '" + name + "': " + s + " is not a finite number");
+        if (inf) return std::numeric_limits<T>::infinity();
+        if (minus_inf) return -std::numeric_limits<T>::infinity();
       }
       if (!j.is_number()) throw std::invalid_argument("config key '" + name + "': expected a number, got " + kind(j));
       return j.get<T>();
@@ -272,7 +320,7 @@ class ConfigBinder {
       if (!j.is_array()) throw std::invalid_argument("config key '" + name + "': expected an array, got " + kind(j));
       T out;
       for (std::size_t i = 0; i < j.size(); ++i)
-        out.push_back(convert<typename T::value_type>(j[i], name + "[" + std::to_string(i) + "]"));
+        out.push_back(convert<typename T::value_type>(j[i], name + "[" + std::to_string(i) + "]", allow_infinity));
       return out;
     }
   }

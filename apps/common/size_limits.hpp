@@ -3,14 +3,17 @@
 // Size checks before anything is allocated. Each configured size gets an upper bound
 // and an estimate of the memory it makes a run allocate; check() refuses a size above
 // its bound, and check_total() a configuration whose estimated total (per run × runs at
-// the same time) exceeds the machine's memory. Every message names the field and the
+// the same time) exceeds the memory the process can use (usable_memory_bytes(): memory
+// available now and the address-space limit, not the machine's total). Every message names the field and the
 // memory it would need, e.g.
 //   replay_capacity 100000000000 is above its limit 1000000000 (it would need 3.6 TB for
 //   the real replay buffer)
 // Errors are std::invalid_argument.
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -39,6 +42,44 @@ inline double physical_memory_bytes() {
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
+/// What this process can still allocate: the smaller of the memory available now
+/// (MemAvailable of /proc/meminfo, else the free pages) and what its address-space limit
+/// (RLIMIT_AS, setrlimit(2)) leaves beside what it already maps (/proc/self/statm). 0 if
+/// neither is known. `what` (if given) names the smaller one.
+inline double usable_memory_bytes(std::string* what = nullptr) {
+  double available = 0;
+  if (std::FILE* f = std::fopen("/proc/meminfo", "r")) {
+    char line[256];
+    unsigned long long kb = 0;
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "MemAvailable: %llu kB", &kb) == 1) available = static_cast<double>(kb) * 1024;
+    std::fclose(f);
+  }
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (available <= 0) {
+    const long pages = ::sysconf(_SC_AVPHYS_PAGES);
+    if (pages > 0 && page > 0) available = static_cast<double>(pages) * static_cast<double>(page);
+  }
+  double usable = available;
+  if (what) *what = "available memory";
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    double mapped = 0;
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+      unsigned long long size_pages = 0;
+      if (std::fscanf(f, "%llu", &size_pages) == 1 && page > 0)
+        mapped = static_cast<double>(size_pages) * static_cast<double>(page);
+      std::fclose(f);
+    }
+    const double left = std::max(1.0, static_cast<double>(limit.rlim_cur) - mapped);  // 0 would mean "unknown"
+    if (usable <= 0 || left < usable) {
+      usable = left;
+      if (what) *what = "address-space limit (RLIMIT_AS " + format_bytes(static_cast<double>(limit.rlim_cur)) + ")";
+    }
+  }
+  return usable;
+}
+
 class MemoryBudget {
  public:
   /// `value` of `field` must be in [0, max]; it makes one run allocate `bytes` for `what`.
@@ -57,8 +98,9 @@ class MemoryBudget {
 
   double per_run_bytes() const { return per_run_; }
 
-  /// Refuses `concurrent` runs at once if they would need more than `limit` bytes.
-  void check_total(double concurrent, double limit) const {
+  /// Refuses `concurrent` runs at once if they would need more than `limit` bytes (0: no
+  /// limit known), `limit_name` saying what the limit is.
+  void check_total(double concurrent, double limit, const std::string& limit_name = "this machine's memory") const {
     const double total = per_run_ * concurrent;
     if (limit > 0 && total > limit) {
       const Item* largest = nullptr;
@@ -66,9 +108,9 @@ class MemoryBudget {
         if (!largest || i.bytes > largest->bytes) largest = &i;
       throw std::invalid_argument(
           "the configuration would need about " + format_bytes(total) + " (" + format_bytes(per_run_) + " per run, " +
-          std::to_string(static_cast<long long>(concurrent)) + " runs at a time), more than this machine's " +
-          format_bytes(limit) + "; the largest part is " + largest->field + " (" + format_bytes(largest->bytes) +
-          " for " + largest->what + ")");
+          std::to_string(static_cast<long long>(concurrent)) + " runs at a time), more than the " +
+          format_bytes(limit) + " of " + limit_name + "; the largest part is " + largest->field + " (" +
+          format_bytes(largest->bytes) + " for " + largest->what + ")");
     }
   }
 

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "app_main.hpp"
+#include "json_config.hpp"
 #include "run_directory.hpp"
 
 #include "pggpm/core/rng.hpp"
@@ -342,7 +343,7 @@ int fit(int argc, char** argv) {
   app.add_option("--samples", samples, "training transitions per run")->check(CLI::Range(2, 100000));
   app.add_option("--test-samples", test_samples, "held-out transitions per run")->check(CLI::Range(1, 100000));
   app.add_option("--every", every, "record every this many samples")->check(CLI::Range(1, 100000));
-  app.add_option("--seed", seed, "first seed");
+  app.add_option("--seed", seed, "first seed")->check(pggpm::apps::strict_number<std::uint64_t>());
   app.add_option("--out", out, "output directory");
   app.add_option("--settings", settings, "settings to run: paper default best learned")
       ->check(CLI::IsMember({"paper", "default", "best", "learned"}));

@@ -182,14 +182,14 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("rollout_noise_sigma", g.rollout.noise_sigma, "rollout exploration noise sigma (fraction of half-range)");
   b.bind("sample_predictions", g.rollout.sample_predictions, "sample predictions instead of the mean");
   b.bind("known_reward", g.rollout.known_reward, "environment's reward instead of the reward GP");
-  b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)");
+  b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)", true);
   b.bind("project", g.rollout.project, "project predictions onto valid observations");
   b.bind("value_expansion_horizon", g.value_expansion.horizon,
          "H: imagined steps of the target policy in the critic's target (0: off)");
   b.bind("value_expansion_max_variance", g.value_expansion.max_variance,
-         "value expansion stops a branch above this predictive variance (inf: never)");
+         "value expansion stops a branch above this predictive variance (inf: never)", true);
   b.bind("value_expansion_prior_variance", g.value_expansion.prior_variance,
-         "sigma0^2 of the inverse-variance weights of the expanded targets (inf: their plain mean)");
+         "sigma0^2 of the inverse-variance weights of the expanded targets (inf: their plain mean)", true);
   // The GP model (gp/transition_reward_gp.hpp, gp/sparse_online_gp.hpp).
   gp::TransitionRewardGPConfig& m = s.loop.model;
   bind_gp(b, "transition_", m.transition, s.transition_length_scales, "transition");

@@ -1,11 +1,16 @@
 # SPDX-License-Identifier: MIT
 # Tests of the comparison tool's reusable pieces (apps/common).
 pggpm_add_test(test_apps_common test_seeds.cpp test_json_config.cpp test_tidy_csv.cpp test_summary.cpp
-               test_job_runner.cpp test_progress.cpp test_run_directory.cpp)
+               test_job_runner.cpp test_progress.cpp test_run_directory.cpp test_size_limits.cpp)
 target_include_directories(test_apps_common PRIVATE ${PROJECT_SOURCE_DIR}/apps/common)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
 target_link_libraries(test_apps_common PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+# train_pendulum's configuration flags through config.json and back.
+pggpm_add_test(test_apps_config_round_trip test_config_round_trip.cpp)
+target_include_directories(test_apps_config_round_trip PRIVATE ${PROJECT_SOURCE_DIR}/apps/common
+                                                               ${PROJECT_SOURCE_DIR}/apps/train_pendulum)
+target_link_libraries(test_apps_config_round_trip PRIVATE nlohmann_json::nlohmann_json)
 
 # The comparison tool itself: a tiny-budget run (outputs, CSV header and rows, config
 # round trip, --jobs independence) and clear failures for bad flags and config keys.
@@ -75,6 +80,7 @@ if(PGGPM_BUILD_APPS)
   file(WRITE ${_fix}/wrong_type.json "{\"horizon\": \"two\"}\n")
   file(WRITE ${_fix}/fraction.json "{\"episodes\": 2.5}\n")
   file(WRITE ${_fix}/out_of_range.json "{\"horizon\": 3000000000}\n")
+  file(WRITE ${_fix}/infinite.json "{\"threshold\": \"inf\"}\n")
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.txt)
   file(READ ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.txt _table)
   string(REPLACE ";" "\\;" _table "${_table}")
@@ -89,9 +95,13 @@ if(PGGPM_BUILD_APPS)
     endif()
     set(_name ${CMAKE_MATCH_1})
     set(_app ${CMAKE_MATCH_2})
+    if(_app STREQUAL "pggpm_export_c" AND CMAKE_CROSSCOMPILING)
+      continue()  # embedded/ (the exporter) is not built
+    endif()
     set(_code ${CMAKE_MATCH_3})
     string(REPLACE "@FIX@" "${_fix}" _expect "${CMAKE_MATCH_4}")
     string(REPLACE "@FIX@" "${_fix}" _argstr "${CMAKE_MATCH_5}")
+    string(REPLACE "@DATA@" "${PROJECT_SOURCE_DIR}/data" _argstr "${_argstr}")
     separate_arguments(_args UNIX_COMMAND "${_argstr}")
     add_test(NAME apps.bad_input.${_name}
              COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${_app}> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_inputs_out/${_name}
