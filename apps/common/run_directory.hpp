@@ -169,6 +169,16 @@ struct OutputLayout {
     return foreign;
   }
 
+  /// True if `dir` holds something and all of it is temporary files of top-level outputs:
+  /// what a process killed during its first write leaves ("config.json.tmp.<pid>.<n>"
+  /// before config.json is renamed into place). Such a directory holds no run yet.
+  bool holds_only_temporaries(const RunDirectory& dir) const {
+    const std::vector<std::string> entries = dir.entries();
+    for (const std::string& e : entries)
+      if (!is_output_file(e) || e.find(".tmp.") == std::string::npos || is_directory(dir.file(e))) return false;
+    return !entries.empty();
+  }
+
   /// Removes the temporary files a killed writer left behind ("<name>.tmp.<pid>.<n>" of
   /// io::write_file_atomic, at the top level and in the folders): they are unfinished by
   /// definition, and the directory lock guarantees that no live process is writing them.

@@ -145,7 +145,8 @@ extern "C" void on_sigint(int) { g_interrupted.store(true); }
 /// Fault injection for the resume tests (ctest): PGGPM_TEST_KILL_AFTER_CHECKPOINT=k
 /// SIGKILLs the process right after the k-th checkpoint it writes;
 /// PGGPM_TEST_SIGINT_AFTER_EPISODE=k raises SIGINT after the k-th episode it runs;
-/// PGGPM_TEST_FAIL_RUN=<algo>-seed<N> makes that run throw after its first episode.
+/// PGGPM_TEST_FAIL_RUN=<algo>-seed<N> makes that run throw after its first episode;
+/// PGGPM_TEST_KILL_AFTER_CONFIG=1 SIGKILLs it right after config.json is in place.
 long long env_count(const char* name) {
   const char* v = std::getenv(name);
   return v && *v ? std::atoll(v) : 0;
@@ -446,7 +447,9 @@ void check_sizes(const Settings& s, std::size_t runs, unsigned jobs) {
   }
   m.check("episodes", s.episodes, 1e8, s.episodes * 256.0, "the run's CSV rows");
   m.check("eval_episodes", c.training.eval_episodes, 1e7, c.training.eval_episodes * d, "evaluation returns");
-  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), pggpm::apps::physical_memory_bytes());
+  std::string limit;
+  const double usable = pggpm::apps::usable_memory_bytes(&limit);
+  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), usable, limit);
 }
 
 /// The first key whose value differs between two resolved configurations.
@@ -465,6 +468,9 @@ std::string first_difference(const nlohmann::json& stored, const nlohmann::json&
 void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& config_text, bool resume,
                        bool overwrite) {
   const auto& layout = output_layout();
+  // Killed before its first file was renamed into place: no run yet, a fresh directory.
+  if (!pggpm::apps::path_exists(dir.file("config.json")) && layout.holds_only_temporaries(dir))
+    layout.remove_temporaries(dir);
   if (!dir.entries().empty()) {
     if (resume) {
       if (!pggpm::apps::path_exists(dir.file("config.json")))
@@ -494,6 +500,7 @@ void prepare_directory(const pggpm::apps::RunDirectory& dir, const std::string& 
   }
   if (!pggpm::apps::path_exists(dir.file("config.json")))
     pggpm::io::write_file_atomic(dir.file("config.json"), config_text);
+  if (env_count("PGGPM_TEST_KILL_AFTER_CONFIG") == 1) ::raise(SIGKILL);
   for (const auto& folder : layout.folders) pggpm::apps::make_directories(dir.file(folder.name));
 }
 

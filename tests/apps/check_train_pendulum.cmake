@@ -18,7 +18,8 @@
 #               must exit non-zero, print EXPECT on stderr and write no outputs
 #   -DMODE=resume -DEXE=... -DOUT=...
 #               an uninterrupted run against one SIGKILLed twice right after a checkpoint
-#               and resumed, and one stopped by SIGINT (exit 130) and resumed: the CSV
+#               and resumed, and one stopped by SIGINT (exit 130) and resumed, and ones
+#               killed during their first write (config.json) and rerun or resumed: the CSV
 #               (without wall_seconds), the policies and summary.json (without its wall
 #               times) must be byte-identical
 #   -DMODE=compare -DA=<dir> -DB=<dir>
@@ -96,6 +97,15 @@ function(expect_same_results a b why)
   if(NOT sa STREQUAL sb)
     message(FATAL_ERROR "${why}: summary.json differs (without wall times):\n${sa}\n${sb}")
   endif()
+endfunction()
+
+# Runs EXE with ARGN into `dir`, which must succeed with the results of "${OUT}/full".
+function(expect_completes dir why)
+  run_tp(rc err ARGS ${ARGN} --out "${dir}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${why} failed (${rc}):\n${err}")
+  endif()
+  expect_same_results("${OUT}/full" "${dir}" "${why}")
 endfunction()
 
 include("${CMAKE_CURRENT_LIST_DIR}/expect_failure.cmake")
@@ -334,11 +344,23 @@ elseif(MODE STREQUAL "resume")
   if(NOT EXISTS "${OUT}/sigint/checkpoints/pggpm-seed0.ckpt" OR EXISTS "${OUT}/sigint/episodes.csv")
     message(FATAL_ERROR "SIGINT: no checkpoint of the interrupted run, or merged results of an unfinished run")
   endif()
-  run_tp(rc err ARGS ${r} --jobs 1 --resume --out "${OUT}/sigint")
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "--resume after SIGINT failed (${rc}):\n${err}")
+  expect_completes("${OUT}/sigint" "SIGINT + --resume" ${r} --jobs 1 --resume)
+  # The first write: a kill before config.json is renamed into place leaves only its
+  # temporary file; a plain run and --resume both start afresh in it.
+  foreach(how plain resume)
+    file(WRITE "${OUT}/first_${how}/config.json.tmp.999999.1" "{\"half a con")
+    set(extra)
+    if(how STREQUAL "resume")
+      set(extra --resume)
+    endif()
+    expect_completes("${OUT}/first_${how}" "kill during the first write + ${how} run" ${r} --jobs 2 ${extra})
+  endforeach()
+  # SIGKILL right after config.json is in place (before the folders): --resume completes it.
+  run_tp(rc err ENV PGGPM_TEST_KILL_AFTER_CONFIG=1 ARGS ${r} --jobs 2 --out "${OUT}/first_killed")
+  if(rc EQUAL 0 OR NOT EXISTS "${OUT}/first_killed/config.json")
+    message(FATAL_ERROR "the run to kill after its config.json was not killed there (exit ${rc}):\n${err}")
   endif()
-  expect_same_results("${OUT}/full" "${OUT}/sigint" "SIGINT + --resume")
+  expect_completes("${OUT}/first_killed" "SIGKILL after config.json + --resume" ${r} --jobs 2 --resume)
 elseif(MODE STREQUAL "compare")
   expect_same_results("${A}" "${B}" "${A} against ${B}")
 elseif(MODE STREQUAL "directory")
