@@ -7,7 +7,6 @@
 #include <cstdlib>
 
 #include "fuzz_common.hpp"
-#include "pggpm/core/rng.hpp"
 #include "pggpm/gp/transition_reward_gp.hpp"
 #include "record_mutation.hpp"
 
@@ -56,18 +55,8 @@ void check(const std::string& record) {
 
 std::string seed() {
   Model m(config());
-  pggpm::Pcg64 rng(pggpm::SeedSequence(2, {}));
-  const Eigen::Index n = 20;
-  Model::StateBatch s(3, n), next(3, n);
-  Model::ActionBatch a(1, n);
-  Eigen::VectorXd r(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) s(k, i) = rng.uniform(-1.0, 1.0);
-    a(0, i) = rng.uniform(-2.0, 2.0);
-    next.col(i) = 0.9 * s.col(i);
-    r[i] = -s.col(i).squaredNorm();
-  }
-  if (m.fit(s, a, r, next) != 0) std::abort();
+  const pggpm::test::RandomTransitions t = pggpm::test::random_transitions(2, 20);
+  if (m.fit(t.s, t.a, t.r, t.next) != 0) std::abort();
   return m.save();
 }
 

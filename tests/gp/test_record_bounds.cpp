@@ -152,18 +152,10 @@ TEST(TransitionRewardGPRecordBounds, EveryAcceptedMutationPredictsFiniteAndSaves
   c.target_scaling = pggpm::gp::ScalingSource::kStatistics;
   c.input_scaling = pggpm::gp::ScalingSource::kStatistics;
   Model model(c);
-  pggpm::Pcg64 rng(pggpm::SeedSequence(5, {}));
-  const Eigen::Index n = 10;
-  Model::StateBatch s(3, n), next(3, n);
-  Model::ActionBatch a(1, n);
-  Eigen::VectorXd r(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) s(k, i) = rng.uniform(-1.0, 1.0);
-    a(0, i) = rng.uniform(-2.0, 2.0);
-    next.col(i) = s.col(i) * 0.9;
-    next(2, i) += 0.1 * a(0, i);
-    r[i] = -s.col(i).squaredNorm();
-  }
+  const pggpm::test::RandomTransitions data = pggpm::test::random_transitions(5, 10);
+  const auto &s = data.s, &next = data.next;
+  const auto& a = data.a;
+  const Eigen::VectorXd& r = data.r;
   ASSERT_EQ(model.fit(s, a, r, next), 0);
   const std::string good = model.save();
   const auto probe = [&](const Model& m) {

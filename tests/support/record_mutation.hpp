@@ -12,6 +12,7 @@
 //                             value of kMutationValues written there (8 bytes: the largest
 //                             finite doubles, the loaders' bounds, the extreme integers;
 //                             1 byte: 0, 1, 2, 0xff), each re-sealed;
+//   random_transitions(seed, n)  transitions to fit the TransitionRewardGP<3, 1> on;
 //   gp_property_failure(gp)   "" if a loaded GP predicts finite means and variances, saves
 //                             a record that loads again, and after one more add() (which
 //                             may refuse its sample) still does both; else what failed.
@@ -25,6 +26,7 @@
 #include <string_view>
 
 #include "pggpm/core/assert.hpp"
+#include "pggpm/core/rng.hpp"
 #include "pggpm/io/record.hpp"
 
 namespace pggpm::test {
@@ -155,6 +157,29 @@ std::string gp_property_failure(GP& gp, SaveFn&& save, LoadFn&& load) {
     (void)g.add(x, y);
   };
   return model_property_failure(gp, probe, save_load, add);
+}
+
+/// n random transitions of a 3-dimensional state and one action (s' = 0.9 s plus 0.1 a
+/// in the last entry, r = −|s|²), to fit the TransitionRewardGP<3, 1> whose records are
+/// mutated.
+struct RandomTransitions {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> s, next;
+  Eigen::Matrix<double, 1, Eigen::Dynamic> a;
+  Eigen::VectorXd r;
+};
+
+inline RandomTransitions random_transitions(std::uint64_t seed, Eigen::Index n) {
+  Pcg64 rng(SeedSequence(seed, {}));
+  RandomTransitions t{Eigen::Matrix<double, 3, Eigen::Dynamic>(3, n), Eigen::Matrix<double, 3, Eigen::Dynamic>(3, n),
+                      Eigen::Matrix<double, 1, Eigen::Dynamic>(1, n), Eigen::VectorXd(n)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) t.s(k, i) = rng.uniform(-1.0, 1.0);
+    t.a(0, i) = rng.uniform(-2.0, 2.0);
+    t.next.col(i) = t.s.col(i) * 0.9;
+    t.next(2, i) += 0.1 * t.a(0, i);
+    t.r[i] = -t.s.col(i).squaredNorm();
+  }
+  return t;
 }
 
 }  // namespace pggpm::test
