@@ -336,10 +336,10 @@ class DDPG {
   /// Runs with denormals flushed to zero (nn/denormals.hpp), restored on return.
   ///
   /// A diverging update (a loss, a gradient or a stepped parameter not finite) throws
-  /// pggpm::Error naming the update and the cause. When the critic's loss or gradient is
-  /// not finite, which is checked before anything changes, the agent is left exactly as it
-  /// was (the smoothing generator included); when only the actor's step or the stepped
-  /// parameters are, the agent is marked diverged and every further update(), act*(),
+  /// pggpm::Error naming the update and the cause. When the critic's loss is not finite,
+  /// which is checked before anything changes, the agent is left exactly as it was (the
+  /// smoothing generator included); when only the actor's loss or a stepped parameter is,
+  /// the agent is marked diverged and every further update(), act*(),
   /// compute_targets() and save() is refused until load() restores a saved state.
   DDPGUpdateStats update(const ReplayBatch<Scalar>& batch) {
     require_usable();
@@ -633,15 +633,14 @@ class DDPG {
                                 const Pcg64* rng_before = nullptr) {
     DDPGUpdateStats stats;
     stats.critic_loss = critic_loss_and_gradient(batch, y);
-    // Nothing has changed yet (but the generator): a non-finite critic loss or gradient
-    // is refused here, so the agent stays as it was.
-    if (!std::isfinite(stats.critic_loss) || !critic_.gradient().allFinite() ||
-        (critic2_ && !critic2_->gradient().allFinite())) {
+    // Nothing has changed yet (but the generator): a non-finite critic loss is refused
+    // here, so the agent stays as it was. (Checking the gradients too would cost a pass
+    // over them on every update, about 4 % in bench_ddpg; a non-finite gradient behind a
+    // finite loss is caught after the step, by check_finite().)
+    if (!std::isfinite(stats.critic_loss)) {
       if (rng_before) *smoothing_rng_ = *rng_before;
-      char cause[64] = "critic gradient not finite";
-      if (!std::isfinite(stats.critic_loss)) std::snprintf(cause, sizeof(cause), "critic loss %g", stats.critic_loss);
-      PGGPM_ENSURE(false, "DDPG diverged at update %llu (%s); the update was not applied",
-                   static_cast<unsigned long long>(updates_ + 1), cause);
+      PGGPM_ENSURE(false, "DDPG diverged at update %llu (critic loss %g); the update was not applied",
+                   static_cast<unsigned long long>(updates_ + 1), stats.critic_loss);
     }
     critic_optimizer_.step(critic_.parameters(), critic_.gradient());
     if (critic2_) critic2_optimizer_->step(critic2_->parameters(), critic2_->gradient());
