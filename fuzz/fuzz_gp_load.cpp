@@ -22,6 +22,7 @@ pggpm::gp::SparseOnlineGPConfig config() {
 }
 
 void check(const std::string& record) {
+  if (!pggpm::test::budgets_at_most(record, 1000)) return;  // a model beyond the 1 GB malloc limit
   GP g(config());
   try {
     pggpm::gp::load(g, record);

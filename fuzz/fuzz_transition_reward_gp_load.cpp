@@ -34,6 +34,7 @@ bool predicts_finite(const Model& m) {
 }
 
 void check(const std::string& record) {
+  if (!pggpm::test::budgets_at_most(record, 1000)) return;  // a model beyond the 1 GB malloc limit
   Model m(config());
   try {
     m.load(record);

@@ -27,6 +27,7 @@
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/rng.hpp"
+#include "pggpm/io/binary.hpp"
 #include "pggpm/io/record.hpp"
 
 namespace pggpm::test {
@@ -54,6 +55,38 @@ inline std::string resealed_nested(std::string rec) {
     if (size <= rec.size() - io::kChecksumSize - p) rec = resealed(rec, p, static_cast<std::size_t>(size));
   }
   return resealed(rec);
+}
+
+/// The budget a "SOGP" record states (-1 if it cannot be read so far). The loader builds
+/// a model of that budget before it reads the rest (up to
+/// SparseOnlineGPSettings::kMaxModelBytes, as construction allows), so the fuzz targets
+/// skip records stating more than they can allocate under libFuzzer's malloc limit.
+inline std::int64_t stated_budget(std::string_view gp_record) {
+  try {
+    io::BinaryReader r(gp_record, "SOGP", 1, "GP model");
+    for (int i = 0; i < 3; ++i) (void)r.pod<std::int64_t>();  // dimensions
+    (void)r.pod<std::uint8_t>();                              // scalar width
+    (void)r.pod<double>();                                    // signal variance
+    Eigen::VectorXd length_scales;
+    r.matrix(length_scales);
+    for (int i = 0; i < 3; ++i) (void)r.pod<double>();  // noise, jitter, novelty threshold
+    return r.pod<std::int64_t>();
+  } catch (const Error&) {
+    return -1;
+  }
+}
+
+/// Whether every "SOGP" record nested in `rec` (or `rec` itself) states a budget of at
+/// most `max_budget`.
+inline bool budgets_at_most(const std::string& rec, std::int64_t max_budget) {
+  if (stated_budget(rec) > max_budget) return false;
+  const std::string_view magic(io::kMagic, sizeof(io::kMagic));
+  for (std::size_t p = rec.find(magic, 1); p != std::string::npos && p >= 8; p = rec.find(magic, p + 1)) {
+    std::uint64_t size = 0;
+    std::memcpy(&size, &rec[p - 8], 8);
+    if (size <= rec.size() - p && stated_budget(std::string_view(rec).substr(p, size)) > max_budget) return false;
+  }
+  return true;
 }
 
 /// The 8-byte values a mutation writes: doubles at the edges of the finite range and
