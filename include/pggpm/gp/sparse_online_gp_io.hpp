@@ -7,9 +7,9 @@
 // every stored number against the bound the model keeps when it is built and updated:
 // the drift-check counter below its interval, |μ − f0| ≤ √(largest Scalar) (what add()
 // accepts as a target and keeps the mean within), |Σ_ij| within 2σn², the Cholesky
-// factor's entries within
-// 2√(α + jitter) and its pivots above half their floor, K⁻¹ (paper mode) and diag(K⁻¹)
-// within max^(1/4), the jitter within what refactorisations can raise it to. So a
+// factor's entries within 2√(α + jitter) and its pivots above half their floor, K⁻¹
+// (paper mode) and diag(K⁻¹) within max^(1/4), the jitter within what refactorisations
+// can raise it to. So a
 // record that loads predicts finite values and saves a record that loads again
 // (tests/gp/test_record_bounds.cpp, fuzz/fuzz_gp_load.cpp). A refused record leaves
 // the model as it was.
