@@ -16,7 +16,7 @@ namespace pggpm::apps::train_pendulum {
 /// PGGPM_TEST_KILL_AFTER_CHECKPOINT=k SIGKILLs the process right after the k-th
 /// checkpoint it writes; PGGPM_TEST_SIGINT_AFTER_EPISODE=k raises SIGINT after the k-th
 /// episode it runs; PGGPM_TEST_FAIL_RUN=<algo>-seed<N> makes that run throw after its
-/// first episode.
+/// first episode; PGGPM_TEST_KILL_AFTER_CONFIG=1 SIGKILLs it right after config.json is in place.
 inline experiment::Hooks fault_injection_hooks() {
   static std::atomic<long long> checkpoints{0}, episodes{0};
   const auto count = [](const char* name) {
@@ -25,6 +25,7 @@ inline experiment::Hooks fault_injection_hooks() {
   };
   const long long kill_after = count("PGGPM_TEST_KILL_AFTER_CHECKPOINT");
   const long long sigint_after = count("PGGPM_TEST_SIGINT_AFTER_EPISODE");
+  const long long kill_after_config = count("PGGPM_TEST_KILL_AFTER_CONFIG");
   const char* fail = std::getenv("PGGPM_TEST_FAIL_RUN");
   const std::string fail_run = fail ? fail : "";
   experiment::Hooks h;
@@ -35,6 +36,9 @@ inline experiment::Hooks fault_injection_hooks() {
     if (episodes.fetch_add(1) + 1 == sigint_after) ::raise(SIGINT);
     if (!fail_run.empty() && experiment::run_stem(run) == fail_run)
       throw std::runtime_error("failure injected by PGGPM_TEST_FAIL_RUN after episode " + std::to_string(r.episode));
+  };
+  h.after_config = [kill_after_config] {
+    if (kill_after_config == 1) ::raise(SIGKILL);
   };
   return h;
 }

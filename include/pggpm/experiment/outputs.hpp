@@ -47,6 +47,8 @@ inline std::string first_difference(const nlohmann::json& stored, const nlohmann
 inline void prepare_directory(const RunDirectory& dir, const std::string& config_text, bool resume, bool overwrite,
                               const std::string& program) {
   const auto& layout = output_layout();
+  // Killed before its first file was renamed into place: no run yet, a fresh directory.
+  if (!path_exists(dir.file("config.json")) && layout.holds_only_temporaries(dir)) layout.remove_temporaries(dir);
   if (!dir.entries().empty()) {
     if (resume) {
       if (!path_exists(dir.file("config.json")))

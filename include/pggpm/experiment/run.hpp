@@ -89,6 +89,8 @@ struct Hooks {
   std::function<void(const RunSpec&)> after_checkpoint;
   /// After a run's episode was written to its CSV and reported.
   std::function<void(const RunSpec&, const rl::EpisodeRecord&)> after_episode;
+  /// After config.json is in place in the run directory, before any run starts.
+  std::function<void()> after_config;
 };
 
 /// How the runs are carried out (none of it changes their results).
@@ -278,6 +280,7 @@ Result run(const Spec& spec, const Options& options, const Environment<Env>& env
   if (o.config_text.empty()) o.config_text = spec_json(spec);
   const RunDirectory dir(o.out);
   prepare_directory(dir, o.config_text, o.resume, o.overwrite, o.program);
+  if (o.hooks.after_config) o.hooks.after_config();
   const std::string budget =
       spec.steps > 0 ? std::to_string(spec.steps) + " steps" : std::to_string(spec.episodes) + " episodes";
   if (o.progress)

@@ -19,10 +19,13 @@
 
 namespace pggpm::experiment {
 
-/// Checks `spec` for environment `Env`, `runs` runs on `jobs` threads.
+/// Checks `spec` for environment `Env`, `runs` runs on `jobs` threads, against
+/// `memory_limit` bytes (`limit_name` says what they are), by default what this process
+/// can use (usable_memory_bytes(): the memory available now and the address-space limit).
 template <class Env>
-MemoryBudget check_sizes(const Spec& spec, std::size_t runs, unsigned jobs,
-                         double memory_limit = physical_memory_bytes()) {
+MemoryBudget check_sizes(const Spec& spec, std::size_t runs, unsigned jobs, double memory_limit = -1,
+                         std::string limit_name = "this machine's memory") {
+  if (memory_limit < 0) memory_limit = usable_memory_bytes(&limit_name);
   constexpr double S = Env::kObservationDim, A = Env::kActionDim;
   constexpr double f = sizeof(float), d = sizeof(double);
   const rl::LoopConfig& c = spec.loop;
@@ -77,7 +80,7 @@ MemoryBudget check_sizes(const Spec& spec, std::size_t runs, unsigned jobs,
   const double episodes = static_cast<double>(spec.episodes);
   m.check("episodes", episodes, 1e8, episodes * 256.0, "the run's CSV rows");
   m.check("eval_episodes", c.training.eval_episodes, 1e7, c.training.eval_episodes * d, "evaluation returns");
-  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), memory_limit);
+  m.check_total(static_cast<double>(std::min<std::size_t>(runs, jobs)), memory_limit, limit_name);
   return m;
 }
 
