@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "app_main.hpp"
-#include "run_directory.hpp"
+#include "pggpm/experiment/run_directory.hpp"
 
 #include "pggpm/core/rng.hpp"
 #include "pggpm/envs/lunar_lander.hpp"
@@ -143,7 +143,7 @@ int fit(int argc, char** argv) {
   } catch (const pggpm::Error& e) {
     throw std::invalid_argument(std::string("invalid setting: ") + e.what());
   }
-  const apps::RunDirectory dir(out);
+  const pggpm::experiment::RunDirectory dir(out);
 
   std::vector<Eigen::Index> train_steps, test_steps;
   const std::vector<rl::RecordedEpisode> train = record(noise, train_episodes, seed, 0, train_steps);

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // train_pendulum: PGGPM (paper Algorithm 2) against plain DDPG (the same rl::TrainingLoop
 // with the model off) and DDPG at PGGPM's update ratio (ddpg_r<N>), over seeds, on Pendulum-v1
-// (the paper's Fig. 3; the default), LunarLanderContinuous-v3 or MountainCarContinuous-v0. The flags fill an experiment::Spec and the
-// training, the run directory and its files are the experiment layer's
-// (include/pggpm/experiment/run.hpp, docs/experiment.md). Another environment is one line
+// (the paper's Fig. 3; the default), LunarLanderContinuous-v3 or MountainCarContinuous-v0.
+// The flags fill an experiment::Spec; the training, the run directory and its files are the
+// experiment layer's (experiment/run.hpp, docs/experiment.md). An environment is one line
 // of kEnvironments below.
 //
 //   train_pendulum                                   # the default comparison (README)

@@ -41,8 +41,8 @@ inline constexpr EnvDefaults kLunarLanderDefaults{"lunar_lander", rl::lunar_land
 /// The mountain car's (rl/presets.hpp): Ornstein-Uhlenbeck exploration σ 0.5, the known
 /// transition reward; five seeds of 10⁵ real steps, evaluated every 1000 steps; 90 is
 /// "solved" (rl::kMountainCarThreshold).
-inline constexpr EnvDefaults kMountainCarDefaults{"mountain_car", rl::mountain_car_config, "0-4", 1000000, 100000,
-                                                  rl::kMountainCarThreshold};
+inline constexpr EnvDefaults kMountainCarDefaults{"mountain_car", rl::mountain_car_config,  "0-4", 1000000,
+                                                  100000,         rl::kMountainCarThreshold};
 
 /// What one invocation runs. Defaults = the no-flag command on the environment of
 /// `defaults` (the paper's comparison on the pendulum).
@@ -77,6 +77,10 @@ struct Settings {
     };
     transition_length_scales = to_std(loop.model.transition.kernel.length_scales);
     reward_length_scales = to_std(loop.model.reward.kernel.length_scales);
+    model_input_low = to_std(loop.model.input_low);  // the preset's scaling bounds (the mountain car's)
+    model_input_high = to_std(loop.model.input_high);
+    model_target_low = to_std(loop.model.target_low);
+    model_target_high = to_std(loop.model.target_high);
   }
 
   /// The experiment these settings describe (resolve() first).

@@ -23,6 +23,10 @@ if(PGGPM_BUILD_APPS)
                      -P ${_tp_check})
     set_tests_properties(apps.train_pendulum.lunar_lander PROPERTIES TIMEOUT 300)
   endif()
+  add_test(NAME apps.train_pendulum.mountain_car
+           COMMAND ${CMAKE_COMMAND} -DMODE=mountain_car -DEXE=$<TARGET_FILE:train_pendulum>
+                   -DOUT=${_tp_out}/mountain_car -P ${_tp_check})
+  set_tests_properties(apps.train_pendulum.mountain_car PROPERTIES TIMEOUT 300)
   add_test(NAME apps.train_pendulum.bad_flag
            COMMAND ${CMAKE_COMMAND} -DMODE=fail -DEXE=$<TARGET_FILE:train_pendulum> -DOUT=${_tp_out}/bad_flag
                    "-DARGS=--no_such_flag;1" -DEXPECT=--no_such_flag -P ${_tp_check})

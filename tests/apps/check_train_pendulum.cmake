@@ -208,6 +208,33 @@ if(MODE STREQUAL "run")
       message(FATAL_ERROR "policies/${run}.pggpm differs between --jobs 2 and --jobs 1")
     endif()
   endforeach()
+elseif(MODE STREQUAL "mountain_car")
+  # rl::mountain_car_config() through the tool: its scaling bounds survive the flags (they
+  # are list-valued settings), the summary uses its threshold of 90.
+  file(REMOVE_RECURSE "${OUT}")
+  execute_process(COMMAND "${EXE}" --env mountain_car --seeds 0 --steps 2200 --algo both --actor_hidden 16
+                          --critic_hidden 16 --batch_size 16 --eval_episodes 1 --rollout_batch 8 --transition_budget 40
+                          --reward_budget 40 --hyperparameter_subset 40 --plot false --out "${OUT}/a"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train_pendulum --env mountain_car failed (${rc}):\n${stdout}\n${stderr}")
+  endif()
+  file(READ "${OUT}/a/config.json" cj)
+  string(JSON env GET "${cj}" env)
+  string(JSON low GET "${cj}" model_input_low)
+  string(JSON nlow LENGTH "${cj}" model_input_low)
+  if(NOT env STREQUAL "mountain_car" OR NOT nlow EQUAL 3)
+    message(FATAL_ERROR "config.json: env '${env}', model_input_low ${low} (expected the preset's 3 bounds)")
+  endif()
+  file(READ "${OUT}/a/summary.json" sj)
+  string(JSON t GET "${sj}" threshold)
+  if(NOT t EQUAL 90)
+    message(FATAL_ERROR "summary.json: threshold ${t} (expected the mountain car's 90)")
+  endif()
+  file(STRINGS "${OUT}/a/episodes.csv" lines REGEX "^pggpm,0,")
+  if(NOT lines)
+    message(FATAL_ERROR "episodes.csv has no pggpm rows")
+  endif()
 elseif(MODE STREQUAL "lander")
   file(REMOVE_RECURSE "${OUT}")
   set(lander --env lunar_lander --seeds 1 --steps 600 --warmup_steps 200 --eval_interval_steps 300
