@@ -31,7 +31,7 @@ struct Bound {
     binder.bind("buffer", cfg.buffer, "|B|");
     binder.bind("base", cfg.base, "seed base");
     binder.bind("fraction", cfg.fraction, "mix");
-    binder.bind("bound", cfg.bound, "variance bound");
+    binder.bind("bound", cfg.bound, "variance bound", /*allow_infinity=*/true);  // inf: "never", as max_variance
     binder.bind("known", cfg.known, "known reward");
     binder.bind("name", cfg.name, "name");
     binder.bind("hidden", cfg.hidden, "hidden sizes");

@@ -199,8 +199,8 @@ TEST(ExperimentRun, SizeLimitsRefuseWhatCannotFitBeforeAnythingIsWritten) {
   spec.seeds = "0,1";
   spec.loop.training.replay_capacity = 1000000000;
   error = error_of([&] { check_sizes<Pendulum>(spec, 2, 2, 10e9); });
-  EXPECT_NE(error.find("than this machine's 10.0 GB; the largest part is replay_capacity (36.0 GB for the real "
-                       "replay buffer)"),
+  EXPECT_NE(error.find("than the 10.0 GB of this machine's memory; the largest part is replay_capacity (36.0 GB "
+                       "for the real replay buffer)"),
             std::string::npos)
       << error;
   EXPECT_NE(error.find("2 runs at a time"), std::string::npos) << error;
