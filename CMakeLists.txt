@@ -29,6 +29,9 @@ endif()
 option(PGGPM_BUILD_TESTS      "Build the googletest suite"          ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_BUILD_APPS       "Build the command-line apps"         ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PGGPM_IS_TOP_LEVEL})
+# The sanitizer presets: only the unit test programs (tests/CMakeLists.txt, pggpm_add_test),
+# without the packaging and deployment checks.
+option(PGGPM_UNIT_TESTS_ONLY  "Build only the unit test programs"   OFF)
 option(PGGPM_INSTALL          "Generate the install rules"          ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_NATIVE           "Compile our own targets with -march=native" ${PGGPM_IS_TOP_LEVEL})
 option(PGGPM_WERROR           "Warnings are errors in our own targets" ${PGGPM_IS_TOP_LEVEL})
@@ -146,7 +149,7 @@ if(PGGPM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(PGGPM_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
+if(PGGPM_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT PGGPM_UNIT_TESTS_ONLY)
   add_subdirectory(embedded)  # the deployment path: C header exporter, C and Cortex-M4 checks
 endif()
 if(PGGPM_BUILD_APPS)

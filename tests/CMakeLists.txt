@@ -2,13 +2,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# pggpm_add_test(<name> <sources...>): one googletest program, its cases discovered by ctest.
+# pggpm_add_test(<name> [INTEGRATION] <sources...>): one googletest program, its cases
+# discovered by ctest and labelled "unit" or "integration" (ctest -L unit). Integration
+# programs run whole training loops, the experiment runner or the apps' code: they are most
+# of the suite's build, and PGGPM_UNIT_TESTS_ONLY leaves them out (the sanitizer presets,
+# whose memory checks the unit programs and tools/fuzz.sh's loaders cover).
 function(pggpm_add_test name)
-  add_executable(${name} ${ARGN})
+  set(_sources ${ARGN})
+  set(_label unit)
+  if(ARGV1 STREQUAL "INTEGRATION")
+    list(REMOVE_AT _sources 0)
+    set(_label integration)
+    if(PGGPM_UNIT_TESTS_ONLY)
+      return()
+    endif()
+  endif()
+  add_executable(${name} ${_sources})
   target_link_libraries(${name} PRIVATE pggpm::pggpm pggpm_build_flags GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE PGGPM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS ${_label})
 endfunction()
 
 # The kit (support) and one folder per area of include/pggpm (rl/model is added by rl),
@@ -21,7 +34,12 @@ foreach(area support core io envs gp nn rl experiment apps python)
 endforeach()
 
 # Every class template instantiated over float/double and fixed/dynamic sizes.
-pggpm_add_test(test_instantiation test_instantiation.cpp)
+pggpm_add_test(test_instantiation INTEGRATION test_instantiation.cpp)
+
+# The packaging checks below build downstream projects: integration tests too.
+if(PGGPM_UNIT_TESTS_ONLY)
+  return()
+endif()
 
 # ---------------------------------------------------------------------------------------
 # Consumers: a tiny program built against pggpm (1) through find_package against an
@@ -47,6 +65,21 @@ add_test(NAME consumer.find_package
                     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DPGGPM_CONSUMER_BOX2D=${PGGPM_BUILD_BOX2D}
     --test-command pggpm_consumer)
 set_tests_properties(consumer.find_package PROPERTIES FIXTURES_REQUIRED pggpm_installed)
+
+# examples/custom_plant, a user's project on the experiment component, against the same
+# install (unoptimised, as the consumers: it only has to build and run): one seed, two
+# episodes of each algorithm.
+add_test(NAME examples.custom_plant
+  COMMAND ${CMAKE_CTEST_COMMAND}
+    --build-and-test ${PROJECT_SOURCE_DIR}/examples/custom_plant ${CMAKE_BINARY_DIR}/examples/custom_plant
+    ${_consumer_generator_args}
+    --build-options -DCMAKE_PREFIX_PATH=${_consumer_prefix} -DCMAKE_BUILD_TYPE= "-DCMAKE_CXX_FLAGS=-Wall -Wextra -Werror"
+                    "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    --test-command custom_plant ${CMAKE_BINARY_DIR}/examples/custom_plant/out 0 2)
+add_test(NAME examples.custom_plant.clean
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/examples/custom_plant/out)
+set_tests_properties(examples.custom_plant.clean PROPERTIES FIXTURES_SETUP custom_plant_clean)
+set_tests_properties(examples.custom_plant PROPERTIES FIXTURES_REQUIRED "pggpm_installed;custom_plant_clean")
 
 add_test(NAME consumer.add_subdirectory
   COMMAND ${CMAKE_CTEST_COMMAND}

@@ -65,6 +65,7 @@ CLI::Validator strict_number(bool allow_infinity = false) {
   using E = typename detail::element<T>::type;
   return CLI::Validator(
       [allow_infinity](std::string& given) -> std::string {
+        (void)allow_infinity;  // read only when E is a floating-point type
         const char* text = given.c_str();
         char* end = nullptr;
         errno = 0;

@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: MIT
-pggpm_add_app(train_pendulum main.cpp)
+# One translation unit per environment (env_<name>.cpp): each compiles the experiment runner
+# for its environment, and they build in parallel.
+pggpm_add_app(train_pendulum main.cpp env_pendulum.cpp env_lunar_lander.cpp env_mountain_car.cpp)
 # Where tools/plot_learning_curves.py and the project's .venv live (the plot step).
 target_compile_definitions(train_pendulum PRIVATE PGGPM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # GCC 12 at -O3: a false -Wfree-nonheap-object on the std::vector copy in

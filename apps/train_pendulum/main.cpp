@@ -4,7 +4,7 @@
 // (the paper's Fig. 3; the default), LunarLanderContinuous-v3 or MountainCarContinuous-v0.
 // The flags fill an experiment::Spec; the training, the run directory and its files are the
 // experiment layer's (experiment/run.hpp, docs/experiment.md). An environment is one line
-// of kEnvironments below.
+// of kEnvironments below and one file, env_<name>.cpp, that instantiates train_on.hpp for it.
 //
 //   train_pendulum                                   # the default comparison (README)
 //   train_pendulum --algo pggpm --seeds 0-9 --episodes 30 --jobs 2 --out out/pendulum
@@ -40,70 +40,31 @@
 #include <vector>
 
 #include "app_main.hpp"
-#include "fault_injection.hpp"
+#include "environments.hpp"
 #include "json_config.hpp"
 #include "settings.hpp"
 
-#include "pggpm/envs/lunar_lander.hpp"
-#include "pggpm/envs/mountain_car.hpp"
-#include "pggpm/envs/pendulum.hpp"
-#include "pggpm/experiment/plot.hpp"
-#include "pggpm/experiment/run.hpp"
 #include "pggpm/io/file.hpp"
-#include "pggpm/rl/presets.hpp"
 #include "pggpm/version.hpp"
 
-#ifndef PGGPM_SOURCE_DIR
-#define PGGPM_SOURCE_DIR ""
-#endif
+namespace pggpm::apps::train_pendulum {
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted.store(true); }
+}  // namespace pggpm::apps::train_pendulum
 
 namespace {
 
 namespace experiment = pggpm::experiment;
-namespace rl = pggpm::rl;
 using pggpm::apps::ConfigBinder;
-using pggpm::apps::train_pendulum::EnvDefaults;
+using pggpm::apps::train_pendulum::Registered;
 using pggpm::apps::train_pendulum::Settings;
-using pggpm::envs::Pendulum;
-using MountainCar = pggpm::envs::MountainCarContinuous;
-
-/// One environment of the tool: its defaults, its training, the fixed start whose return
-/// fills eval_hanging (null: none) and its plot's title (empty: episodes on the x axis;
-/// else real steps, for episodes of different lengths).
-struct Registered {
-  EnvDefaults defaults;
-  int (*train)(Settings&, experiment::Options, bool plot, const Registered&);
-  double (*fixed_start_return)(rl::DDPG<float>&);
-  const char* plot_title;
-};
-
-/// Return of the deterministic policy from the hanging start θ = π, θ̇ = 0 (PILCO's and
-/// Black-DROPS's protocol), one 200-step episode.
-double hanging_return(rl::DDPG<float>& agent) {
-  Pendulum env;
-  env.set_state(Pendulum::kDefaultThetaBound, 0.0);
-  return rl::policy_return(env, agent, env.observation());
-}
-
-template <class Env>
-int train_on(Settings& s, experiment::Options o, bool plot, const Registered& reg);
-
-#ifdef PGGPM_HAVE_BOX2D
-constexpr auto train_lander = train_on<pggpm::envs::LunarLander>;
-#else
-int train_lander(Settings&, experiment::Options, bool, const Registered&) {
-  std::fprintf(stderr,
-               "train_pendulum: invalid configuration: this build has no Box2D environments (pggpm::box2d_envs "
-               "was not built: install libbox2d-dev and reconfigure)\n");
-  return pggpm::apps::kExitBadInput;
-}
-#endif
+namespace tp = pggpm::apps::train_pendulum;
 
 /// The environments, one line each: defaults (settings.hpp), training, fixed start, plot title.
 const Registered kEnvironments[] = {
-    {pggpm::apps::train_pendulum::kPendulumDefaults, train_on<Pendulum>, hanging_return, ""},
-    {pggpm::apps::train_pendulum::kLunarLanderDefaults, train_lander, nullptr, "LunarLanderContinuous-v3"},
-    {pggpm::apps::train_pendulum::kMountainCarDefaults, train_on<MountainCar>, nullptr, "MountainCarContinuous-v0"},
+    {tp::kPendulumDefaults, tp::train_pendulum_env, tp::hanging_return, ""},
+    {tp::kLunarLanderDefaults, tp::train_lunar_lander, nullptr, "LunarLanderContinuous-v3"},
+    {tp::kMountainCarDefaults, tp::train_mountain_car, nullptr, "MountainCarContinuous-v0"},
 };
 
 /// "pendulum or lunar_lander": the registered names.
@@ -129,10 +90,6 @@ std::string requested_env(int argc, char** argv) {
   }
   return kEnvironments[0].defaults.name;
 }
-
-/// Set by SIGINT: every run stops after its current episode and checkpoints.
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 int train(int argc, char** argv) {
   std::string env;
@@ -186,62 +143,6 @@ int train(int argc, char** argv) {
   }
   o.config_text = binder.to_json().dump(2) + "\n";
   return reg->train(s, o, plot, *reg);
-}
-
-template <class Env>
-int train_on(Settings& s, experiment::Options o, bool plot, const Registered& reg) {
-  const experiment::Spec spec = s.spec();
-  experiment::ProgressPrinter progress(stderr);
-  o.program = "train_pendulum";
-  o.progress = &progress;
-  o.stop = &g_interrupted;
-  o.hooks = pggpm::apps::train_pendulum::fault_injection_hooks();
-  experiment::Environment<Env> environment;
-  if (reg.fixed_start_return) environment.fixed_start_return = reg.fixed_start_return;
-  experiment::Plan plan;
-  try {
-    plan = experiment::plan<Env>(spec, o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "train_pendulum: invalid configuration: %s\n", e.what());
-    return pggpm::apps::kExitBadInput;
-  }
-  struct sigaction sa {};
-  sa.sa_handler = on_sigint;
-  sigemptyset(&sa.sa_mask);
-  ::sigaction(SIGINT, &sa, nullptr);
-  const experiment::Result r = experiment::run<Env>(spec, o, environment, plan);
-
-  for (const std::string& f : r.failed) std::fprintf(stderr, "train_pendulum: run %s\n", f.c_str());
-  if (r.interrupted) {
-    std::fprintf(stderr, "train_pendulum: interrupted; the runs are checkpointed: continue with --resume --out %s\n",
-                 o.out.c_str());
-    return 130;
-  }
-  if (!r.summary) {
-    std::fprintf(stderr, "train_pendulum: every run failed\n");
-    return 3;
-  }
-  std::printf("%s%s", experiment::summary_table(*r.summary).c_str(),
-              experiment::summary_details(*r.summary, r.agent, r.matched).c_str());
-  std::printf("total wall time %.1f s on %u threads; outputs in %s/\n", r.total_wall_seconds, r.jobs, o.out.c_str());
-
-  if (plot) {
-    const std::int64_t bin = s.loop.training.eval_interval_steps > 0 ? s.loop.training.eval_interval_steps : 10000;
-    const experiment::Plot p = experiment::plot_learning_curves(PGGPM_SOURCE_DIR, o.out, s.threshold,
-                                                                *reg.plot_title ? bin : 0, reg.plot_title);
-    if (!p.ran)
-      std::printf(
-          "to draw the learning curves (needs numpy and matplotlib, see tools/requirements.txt):\n  python3 %s\n",
-          p.command.c_str());
-    else if (p.status == 0) std::printf("learning curves: %s/learning_curves.png and .svg\n", o.out.c_str());
-    else std::fprintf(stderr, "train_pendulum: the plot script failed (exit %d); the data are written\n", p.status);
-  }
-  if (!r.failed.empty()) {
-    std::fprintf(stderr, "train_pendulum: %zu of %zu runs failed; the results of the others are in %s/\n",
-                 r.failed.size(), r.runs.size(), o.out.c_str());
-    return 3;
-  }
-  return 0;
 }
 
 }  // namespace

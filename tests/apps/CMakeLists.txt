@@ -4,10 +4,12 @@ pggpm_add_test(test_apps_common test_json_config.cpp)
 target_include_directories(test_apps_common PRIVATE ${PROJECT_SOURCE_DIR}/apps/common)
 target_link_libraries(test_apps_common PRIVATE pggpm::experiment)
 # train_pendulum's configuration flags through config.json and back.
-pggpm_add_test(test_apps_config_round_trip test_config_round_trip.cpp)
-target_include_directories(test_apps_config_round_trip PRIVATE ${PROJECT_SOURCE_DIR}/apps/common
-                                                               ${PROJECT_SOURCE_DIR}/apps/train_pendulum)
-target_link_libraries(test_apps_config_round_trip PRIVATE pggpm::experiment)
+pggpm_add_test(test_apps_config_round_trip INTEGRATION test_config_round_trip.cpp)
+if(TARGET test_apps_config_round_trip)
+  target_include_directories(test_apps_config_round_trip PRIVATE ${PROJECT_SOURCE_DIR}/apps/common
+                                                                 ${PROJECT_SOURCE_DIR}/apps/train_pendulum)
+  target_link_libraries(test_apps_config_round_trip PRIVATE pggpm::experiment)
+endif()
 
 # The comparison tool itself: a tiny-budget run (outputs, CSV header and rows, config
 # round trip, --jobs independence) and clear failures for bad flags and config keys.
@@ -68,7 +70,7 @@ if(PGGPM_BUILD_APPS)
 endif()
 
 # The loaders' half of the bad-input regression table (one ctest case per damaged record).
-pggpm_add_test(test_apps_bad_records test_bad_records.cpp)
+pggpm_add_test(test_apps_bad_records INTEGRATION test_bad_records.cpp)
 
 # The apps' half: one ctest case per line of bad_inputs.txt.
 if(PGGPM_BUILD_APPS)

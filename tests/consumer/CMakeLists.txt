@@ -50,9 +50,8 @@ if(PGGPM_CONSUMER_BOX2D)
   add_custom_command(TARGET pggpm_consumer_lander POST_BUILD COMMAND pggpm_consumer_lander)
 endif()
 
-# The experiment layer (pggpm::experiment): the program runs right after it is built.
-add_executable(pggpm_consumer_experiment experiment_main.cpp)
-set_target_properties(pggpm_consumer_experiment PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-target_compile_options(pggpm_consumer_experiment PRIVATE -Wall -Wextra -Wpedantic -Werror)
-target_link_libraries(pggpm_consumer_experiment PRIVATE pggpm::experiment)
-add_custom_command(TARGET pggpm_consumer_experiment POST_BUILD COMMAND pggpm_consumer_experiment)
+# The experiment layer (pggpm::experiment) is built against by examples/custom_plant (the
+# ctest case examples.custom_plant); here it must be found, or defined as a subproject.
+if(NOT TARGET pggpm::experiment)
+  message(FATAL_ERROR "pggpm::experiment is missing (${PGGPM_CONSUMER_MODE})")
+endif()

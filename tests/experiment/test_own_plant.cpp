@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// docs/experiment.md's example: an environment type of the user's own trained through
-// experiment::run, and the guide showing exactly the example's code.
+// docs/experiment.md's example (examples/custom_plant/cart.hpp): an environment type of the
+// user's own trained through experiment::run, and the guide showing exactly its code.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "example_own_plant.hpp"
+#include "cart.hpp"  // examples/custom_plant
 #include "experiment_fixture.hpp"
 
 namespace pggpm::experiment {
@@ -45,10 +45,10 @@ std::string example_of(const std::string& text, const std::string& begin, const 
 TEST(OwnPlant, TheGuideShowsTheCompiledExample) {
   const std::string source = PGGPM_DATA_DIR "/..";
   const std::string code =
-      example_of(read(source + "/tests/experiment/example_own_plant.hpp"), "// example:begin\n", "// example:end\n");
-  const std::string guide = example_of(read(source + "/docs/experiment.md"),
-                                       "<!-- example:begin (tests/experiment/example_own_plant.hpp) -->\n```cpp\n",
-                                       "```\n<!-- example:end -->\n");
+      example_of(read(source + "/examples/custom_plant/cart.hpp"), "// example:begin\n", "// example:end\n");
+  const std::string guide =
+      example_of(read(source + "/docs/experiment.md"),
+                 "<!-- example:begin (examples/custom_plant/cart.hpp) -->\n```cpp\n", "```\n<!-- example:end -->\n");
   EXPECT_EQ(guide, code);
 }
 

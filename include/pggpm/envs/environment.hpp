@@ -63,7 +63,8 @@
 //
 // `is_environment_v<E>` checks the signatures above at compile time (C++17 detection,
 // no concepts): write `static_assert(pggpm::envs::is_environment_v<MyEnv>)` next to a new
-// environment.
+// environment. `check_environment<E>()` checks the same one requirement at a time, with a
+// message naming the one that is missing (docs/custom-environment.md).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -141,7 +142,88 @@ struct has_terminal_observation<
     : std::bool_constant<
           std::is_same_v<decltype(E::terminal_observation(std::declval<const typename E::Observation&>())), bool>> {};
 
+// One requirement each, for check_environment()'s messages.
+template <class E, class = void>
+struct has_dimensions : std::false_type {};
+template <class E>
+struct has_dimensions<E,
+                      std::void_t<decltype(E::kObservationDim), decltype(E::kActionDim), decltype(E::kMaxEpisodeSteps)>>
+    : std::true_type {};
+template <class E, class = void>
+struct has_vector_types : std::false_type {};
+template <class E>
+struct has_vector_types<
+    E, std::void_t<typename E::Observation, typename E::Action, decltype(E::kObservationDim), decltype(E::kActionDim)>>
+    : std::bool_constant<std::is_same_v<typename E::Observation, Eigen::Matrix<double, E::kObservationDim, 1>> &&
+                         std::is_same_v<typename E::Action, Eigen::Matrix<double, E::kActionDim, 1>>> {};
+template <class E, class = void>
+struct has_action_bounds : std::false_type {};
+template <class E>
+struct has_action_bounds<
+    E, std::void_t<decltype(std::declval<const E&>().action_low()), decltype(std::declval<const E&>().action_high())>>
+    : std::bool_constant<std::is_same_v<decltype(std::declval<const E&>().action_low()), typename E::Action> &&
+                         std::is_same_v<decltype(std::declval<const E&>().action_high()), typename E::Action>> {};
+template <class E, class = void>
+struct has_reset : std::false_type {};
+template <class E>
+struct has_reset<
+    E, std::void_t<decltype(std::declval<E&>().reset()), decltype(std::declval<E&>().reset(std::uint64_t{0}))>>
+    : std::bool_constant<
+          std::is_same_v<decltype(std::declval<E&>().reset()), typename E::Observation> &&
+          std::is_same_v<decltype(std::declval<E&>().reset(std::uint64_t{0})), typename E::Observation>> {};
+template <class E, class = void>
+struct has_step : std::false_type {};
+template <class E>
+struct has_step<E, std::void_t<decltype(std::declval<E&>().step(std::declval<const typename E::Action&>()))>>
+    : std::bool_constant<std::is_same_v<decltype(std::declval<E&>().step(std::declval<const typename E::Action&>())),
+                                        StepResult<typename E::Observation>>> {};
+template <class E, class = void>
+struct has_elapsed_steps : std::false_type {};
+template <class E>
+struct has_elapsed_steps<E, std::void_t<decltype(std::declval<const E&>().elapsed_steps())>>
+    : std::is_convertible<decltype(std::declval<const E&>().elapsed_steps()), long long> {};
+template <class E, class = void>
+struct has_checkpoints : std::false_type {};
+template <class E>
+struct has_checkpoints<E, std::void_t<decltype(std::declval<const E&>().save(std::declval<io::BinaryWriter&>())),
+                                      decltype(std::declval<E&>().load(std::declval<io::BinaryReader&>()))>>
+    : std::true_type {};
+
 }  // namespace detail
+
+/// The contract checked one requirement at a time, so that a type which misses one is told
+/// which (experiment::run does this first): `static_assert(check_environment<MyPlant>());`.
+/// Always true when it compiles.
+template <class E>
+constexpr bool check_environment() {
+  constexpr bool dims = detail::has_dimensions<E>::value;
+  static_assert(dims,
+                "not an environment: it needs static constexpr int kObservationDim, kActionDim and "
+                "kMaxEpisodeSteps (envs/environment.hpp)");
+  if constexpr (dims) {
+    static_assert(E::kObservationDim > 0 && E::kActionDim > 0,
+                  "not an environment: kObservationDim and kActionDim must be positive");
+    static_assert(E::kMaxEpisodeSteps >= 0, "not an environment: kMaxEpisodeSteps must be >= 0 (0: no time limit)");
+    constexpr bool types = detail::has_vector_types<E>::value;
+    static_assert(types,
+                  "not an environment: it needs using Observation = Eigen::Matrix<double, kObservationDim, 1> and "
+                  "using Action = Eigen::Matrix<double, kActionDim, 1>");
+    if constexpr (types) {
+      static_assert(detail::has_action_bounds<E>::value,
+                    "not an environment: it needs Action action_low() const and Action action_high() const");
+      static_assert(detail::has_reset<E>::value,
+                    "not an environment: it needs Observation reset(std::optional<std::uint64_t> seed = "
+                    "std::nullopt)");
+      static_assert(detail::has_step<E>::value,
+                    "not an environment: it needs pggpm::envs::StepResult<Observation> step(const Action&)");
+      static_assert(detail::has_elapsed_steps<E>::value, "not an environment: it needs int elapsed_steps() const");
+      static_assert(detail::has_checkpoints<E>::value,
+                    "not an environment: it needs void save(pggpm::io::BinaryWriter&) const and void "
+                    "load(pggpm::io::BinaryReader&) (the whole state, for checkpoints)");
+    }
+  }
+  return true;
+}
 
 /// True when E provides the environment contract above (dimensions, types, bounds,
 /// reset, step, elapsed_steps, save/load) with the documented signatures.

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "pggpm/core/assert.hpp"
+#include "pggpm/envs/environment.hpp"
 #include "pggpm/experiment/checkpoint.hpp"
 #include "pggpm/experiment/job_runner.hpp"
 #include "pggpm/experiment/json.hpp"
@@ -63,6 +64,7 @@ namespace pggpm::experiment {
 /// How an environment of type Env takes part.
 template <class Env>
 struct Environment {
+  static_assert(envs::check_environment<Env>());  // each missing member by name
   /// Makes one environment (each run makes a training and an evaluation one); empty:
   /// Env's default constructor.
   std::function<Env()> make;
@@ -156,6 +158,7 @@ inline std::string spec_json(const Spec& spec) {
 /// Checks `spec` and `options` for Env; nothing is written.
 template <class Env>
 Plan plan(const Spec& spec, const Options& options) {
+  static_assert(envs::check_environment<Env>());
   check_spec(spec);
   if (options.out.empty()) throw std::invalid_argument("--out is empty: give an output directory");
   if (options.resume && options.overwrite) throw std::invalid_argument("--resume and --overwrite exclude each other");

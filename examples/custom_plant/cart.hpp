@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// docs/experiment.md's example, compiled and run by test_own_plant.cpp (which also checks
-// that the guide shows this file's text, so neither can drift).
+// A plant of the user's own, trained through the experiment layer: docs/experiment.md's
+// example and docs/custom-environment.md's. main.cpp runs it; tests/experiment/
+// test_own_plant.cpp compiles and runs train_cart() and checks that docs/experiment.md
+// shows this file's text between the markers, so neither can drift.
 // example:begin
 #include <pggpm/envs/environment.hpp>
 #include <pggpm/experiment/run.hpp>
@@ -66,10 +68,11 @@ class Cart {
   int steps_ = 0;
   pggpm::Pcg64 rng_{0};
 };
-static_assert(pggpm::envs::is_environment_v<Cart>);
+static_assert(pggpm::envs::check_environment<Cart>());  // names any missing member
 
-// PGGPM against DDPG on the cart, seeds 0-1, 4 episodes each, into `out`.
-inline pggpm::experiment::Result train_cart(const std::string& out) {
+// PGGPM against DDPG on the cart, over `seeds` ("0-1"), `episodes` each, into `out`.
+inline pggpm::experiment::Result train_cart(const std::string& out, const std::string& seeds = "0-1",
+                                            int episodes = 4) {
   pggpm::experiment::Spec spec;
   spec.env = "cart";
   spec.loop.agent.actor_hidden = {16};
@@ -82,8 +85,8 @@ inline pggpm::experiment::Result train_cart(const std::string& out) {
   spec.loop.model.transition.budget = 40;
   spec.loop.model.reward.budget = 40;
   spec.algo = "both";
-  spec.seeds = "0-1";
-  spec.episodes = 4;
+  spec.seeds = seeds;
+  spec.episodes = episodes;
   spec.threshold = -20;
 
   pggpm::experiment::Options options;
