@@ -32,8 +32,11 @@
 #include "pggpm/nn/frozen_policy.hpp"
 #include "pggpm/nn/init.hpp"
 #include "pggpm/nn/mlp.hpp"
+#include "pggpm/nn/vector_forward.hpp"
 
 #include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/ddpg_actor.hpp"
+#include "pggpm/rl/ddpg_config.hpp"
 #include "pggpm/rl/model/augmentation.hpp"
 #include "pggpm/rl/model/concepts.hpp"
 #include "pggpm/rl/model/gp_rollout_model.hpp"

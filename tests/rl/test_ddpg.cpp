@@ -7,6 +7,7 @@
 
 #include "ddpg_reference.hpp"
 #include "gradient_check.hpp"
+#include "pggpm/rl/ddpg_actor.hpp"
 
 namespace pggpm::rl {
 namespace {

@@ -17,24 +17,15 @@
 //   targets  θ' ← τ θ + (1 − τ) θ'
 //
 // TD3's three changes (Fujimoto et al. 2018; docs/spec.md §6.7) are options of the same
-// agent, all off by default (then the agent is this DDPG draw for draw and bit for bit);
-// td3_config() turns on the TD3 paper's values:
-//   twin_critics         two critics Q1, Q2 (each with its target and Adam);
-//                        y_i = r_i + γ (1 − terminated_i) min(Q1', Q2')(s'_i, ã_i),
-//                        L_Q = MSE(Q1, y) + MSE(Q2, y) (summed, as stable-baselines3);
-//                        the actor maximises Q1
-//   target_policy_noise  ã_i = clip(π'_tanh(s'_i) + clip(ε_i, −c, c), −1, 1) in the actor's
-//                        [−1, 1], ε ~ N(0, σ̃²) per entry, drawn from the agent's own
-//                        generator (seeded from the constructor's rng only when σ̃ > 0)
-//   policy_delay         the actor step and all soft target updates on every d-th
-//                        update only (the k-th update, k = 1, 2, ..., when k mod d = 0)
+// agent, all off by default: rl/ddpg_config.hpp.
 //
 // update(batch) does one step of all of it and does not care where the batch came
 // from (real replay, imaginary replay, a mix). act() and update() allocate nothing and
 // run with denormals flushed to zero (see nn/denormals.hpp). DDPG<float>::act evaluates
-// π(s) with the single-vector kernel of nn/detail/matvec.hpp on the actor's weights, so it
-// leaves the actor's batch activations untouched. DDPGActor adapts act_batch() to the
-// rollout actor of rl/model/imaginary_rollout.hpp.
+// π(s) with nn::VectorForward on the actor's weights, so it leaves the actor's batch
+// activations untouched. The hyper-parameters are DDPGConfig
+// (rl/ddpg_config.hpp); DDPGActor (rl/ddpg_actor.hpp) adapts act_batch() to the rollout
+// actor of rl/model/imaginary_rollout.hpp.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -52,91 +43,13 @@
 #include "pggpm/io/rng_record.hpp"
 #include "pggpm/nn/adam.hpp"
 #include "pggpm/nn/denormals.hpp"
-#include "pggpm/nn/detail/matvec.hpp"
 #include "pggpm/nn/init.hpp"
 #include "pggpm/nn/mlp.hpp"
+#include "pggpm/nn/vector_forward.hpp"
+#include "pggpm/rl/ddpg_config.hpp"
 #include "pggpm/rl/replay_buffer.hpp"
 
 namespace pggpm::rl {
-
-/// Hyper-parameters of the agent. Defaults: rl-baselines3-zoo's tuned DDPG for
-/// Pendulum-v1 except where noted; their measurement: docs/measurements.md §1.
-struct DDPGConfig {
-  std::vector<int> actor_hidden = {400, 300};   ///< DDPG paper; rl-zoo Pendulum.
-  std::vector<int> critic_hidden = {400, 300};  ///< DDPG paper; rl-zoo Pendulum.
-  double actor_learning_rate = 1e-3;            ///< rl-zoo Pendulum (DDPG paper: 1e-4).
-  double critic_learning_rate = 1e-3;           ///< rl-zoo Pendulum and DDPG paper.
-  double gamma = 0.98;                          ///< rl-zoo Pendulum (DDPG paper: 0.99).
-  double tau = 0.005;                           ///< TD3 / SB3 (DDPG paper: 0.001).
-  double critic_weight_decay = 0.0;             ///< SB3/cleanrl (DDPG paper: 1e-2).
-  /// L2 on the actor (Adam, coupled); off in SB3/cleanrl (rl::pendulum_comparison_config:
-  /// 1e-3, docs/measurements.md §3).
-  double actor_weight_decay = 0.0;
-  double max_grad_norm = 0.0;  ///< off, as in SB3's DDPG and cleanrl.
-  /// SB3's DDPG/TD3 default (DDPG paper: 64); also the largest batch update() accepts.
-  int batch_size = 256;
-  /// Last layer's U(−b, b) bound; ≤ 0: fan-in uniform there too, PyTorch's nn.Linear
-  /// default and so stable-baselines3's (the DDPG paper: 3e-3; docs/measurements.md §1).
-  double final_layer_init = 0.0;
-  /// The critic sees actions in the actor's [−1, 1] (stable-baselines3); false: in the
-  /// environment's units (cleanrl, the DDPG paper). docs/measurements.md §1.
-  bool normalized_critic_actions = true;
-  // TD3 (docs/spec.md §6.7; td3_config() sets the TD3 paper's values). All off: DDPG.
-  /// Two critics; the target takes their minimum, the loss sums their MSEs.
-  bool twin_critics = false;
-  /// σ̃ of the target-policy smoothing noise, a fraction of the action half-range (the
-  /// actor's [−1, 1] units, like the exploration noise); 0 = off.
-  double target_policy_noise = 0.0;
-  /// c: the smoothing noise is clipped to [−c, c] (same units) before it is added.
-  double target_noise_clip = 0.5;
-  /// The actor and the targets are updated on every policy_delay-th update only.
-  int policy_delay = 1;
-
-  void validate() const {
-    for (int h : actor_hidden) PGGPM_ENSURE(h >= 1, "DDPGConfig.actor_hidden sizes must be positive (got %d)", h);
-    for (int h : critic_hidden) PGGPM_ENSURE(h >= 1, "DDPGConfig.critic_hidden sizes must be positive (got %d)", h);
-    PGGPM_ENSURE(actor_learning_rate > 0 && std::isfinite(actor_learning_rate),
-                 "DDPGConfig.actor_learning_rate must be positive (got %g)", actor_learning_rate);
-    PGGPM_ENSURE(critic_learning_rate > 0 && std::isfinite(critic_learning_rate),
-                 "DDPGConfig.critic_learning_rate must be positive (got %g)", critic_learning_rate);
-    PGGPM_ENSURE(gamma >= 0 && gamma <= 1, "DDPGConfig.gamma must be in [0, 1] (got %g)", gamma);
-    PGGPM_ENSURE(tau > 0 && tau <= 1, "DDPGConfig.tau must be in (0, 1] (got %g)", tau);
-    PGGPM_ENSURE(critic_weight_decay >= 0 && std::isfinite(critic_weight_decay),
-                 "DDPGConfig.critic_weight_decay must be >= 0 (got %g)", critic_weight_decay);
-    PGGPM_ENSURE(actor_weight_decay >= 0 && std::isfinite(actor_weight_decay),
-                 "DDPGConfig.actor_weight_decay must be >= 0 (got %g)", actor_weight_decay);
-    PGGPM_ENSURE(max_grad_norm >= 0 && std::isfinite(max_grad_norm), "DDPGConfig.max_grad_norm must be >= 0 (got %g)",
-                 max_grad_norm);
-    PGGPM_ENSURE(batch_size >= 1, "DDPGConfig.batch_size must be at least 1 (got %d)", batch_size);
-    PGGPM_ENSURE(std::isfinite(final_layer_init), "DDPGConfig.final_layer_init must be finite");
-    PGGPM_ENSURE(target_policy_noise >= 0 && std::isfinite(target_policy_noise),
-                 "DDPGConfig.target_policy_noise must be >= 0 (got %g)", target_policy_noise);
-    PGGPM_ENSURE(target_noise_clip >= 0 && std::isfinite(target_noise_clip),
-                 "DDPGConfig.target_noise_clip must be >= 0 (got %g)", target_noise_clip);
-    PGGPM_ENSURE(policy_delay >= 1, "DDPGConfig.policy_delay must be at least 1 (got %d)", policy_delay);
-  }
-
-  /// Whether any of TD3's options is on.
-  bool td3_options() const { return twin_critics || target_policy_noise > 0 || policy_delay != 1; }
-};
-
-/// `base` with TD3's three changes at the TD3 paper's values (as stable-baselines3's TD3):
-/// twin critics, target-policy smoothing σ̃ = 0.2 clipped at c = 0.5, actor delay 2.
-inline DDPGConfig td3_config(DDPGConfig base) {
-  base.twin_critics = true;
-  base.target_policy_noise = 0.2;
-  base.target_noise_clip = 0.5;
-  base.policy_delay = 2;
-  return base;
-}
-
-struct DDPGUpdateStats {
-  double critic_loss = 0;  ///< L_Q before the step (twin critics: the sum of both MSEs)
-  /// L_π = −mean Q(s, π(s)) after the critic step, before the actor step; NaN on the
-  /// updates that leave the actor alone (policy_delay > 1).
-  double actor_loss = 0;
-  bool actor_updated = true;  ///< this update stepped the actor and the targets
-};
 
 template <class Scalar = float>
 class DDPG {
@@ -196,15 +109,7 @@ class DDPG {
     dloss_dq_ = Row::Zero(n);
     dloss_daction_ = Matrix::Zero(action_dim_, n);
     observation_ = Matrix::Zero(observation_dim, 1);
-    Index widest = 0, widest_input = 0;
-    for (int l = 0; l < actor_.num_layers(); ++l) {
-      widest = std::max(widest, actor_.layer(l).output_dim());
-      widest_input = std::max(widest_input, actor_.layer(l).input_dim());
-    }
-    act_scratch_a_ = Vector::Zero(widest);
-    act_scratch_b_ = Vector::Zero(widest);
-    act_gather_value_ = Vector::Zero(widest_input);
-    act_gather_column_ = Eigen::VectorXi::Zero(widest_input);
+    if constexpr (std::is_same_v<Scalar, float>) act_forward_ = nn::VectorForward(actor_.shape());
   }
 
   const DDPGConfig& config() const { return config_; }
@@ -275,26 +180,7 @@ class DDPG {
     for (Index i = 0; i < observation_dim_; ++i) observation_(i, 0) = static_cast<Scalar>(observation.coeff(i));
     using OutScalar = typename DerivedAct::Scalar;
     if constexpr (std::is_same_v<Scalar, float>) {
-      // One observation: the single-vector kernel, reading the actor's
-      // own column-major weights in place (the batched GEMM path costs ~2x here) and
-      // skipping the columns of inactive ReLU units (exact; see nn/detail/matvec.hpp).
-      const nn::detail::MatVecGather gather{act_gather_column_.data(), act_gather_value_.data()};
-      const float* x = observation_.data();
-      for (int l = 0; l < actor_.num_layers(); ++l) {
-        nn::detail::MatVecLayer layer;
-        layer.w = actor_.weight(l).data();
-        layer.b = actor_.bias(l).data();
-        layer.in = static_cast<int>(actor_.layer(l).input_dim());
-        layer.out = static_cast<int>(actor_.layer(l).output_dim());
-        layer.ld = layer.out;
-        layer.layout = nn::detail::MatVecLayout::kColumnMajor;
-        layer.activation = static_cast<nn::detail::MatVecActivation>(actor_.layer(l).activation());
-        if (l > 0 && actor_.layer(l - 1).activation() == nn::Activation::kReLU)
-          layer.inputs = nn::detail::MatVecInputs::kNonZero;
-        float* y = (l % 2 == 0 ? act_scratch_a_ : act_scratch_b_).data();
-        nn::detail::matvec_layer(layer, x, y, gather);
-        x = y;
-      }
+      const float* x = act_forward_(actor_, observation_.data());  // nn/vector_forward.hpp
       for (Index i = 0; i < action_dim_; ++i)
         action.coeffRef(i) = static_cast<OutScalar>(action_center_[i] + action_scale_[i] * x[i]);
     } else {
@@ -607,23 +493,12 @@ class DDPG {
     diverged_ = false;
   }
 
+  /// The networks' shapes for `c` (rl/ddpg_config.hpp).
   static nn::MLPShape actor_shape(Index observation_dim, Index action_dim, const DDPGConfig& c) {
-    nn::MLPShape s;
-    s.sizes.push_back(static_cast<int>(observation_dim));
-    for (int h : c.actor_hidden) s.sizes.push_back(h);
-    s.sizes.push_back(static_cast<int>(action_dim));
-    s.hidden_activation = nn::Activation::kReLU;
-    s.output_activation = nn::Activation::kTanh;
-    return s;
+    return ddpg_actor_shape(observation_dim, action_dim, c);
   }
   static nn::MLPShape critic_shape(Index observation_dim, Index action_dim, const DDPGConfig& c) {
-    nn::MLPShape s;
-    s.sizes.push_back(static_cast<int>(observation_dim + action_dim));
-    for (int h : c.critic_hidden) s.sizes.push_back(h);
-    s.sizes.push_back(1);
-    s.hidden_activation = nn::Activation::kReLU;
-    s.output_activation = nn::Activation::kIdentity;
-    return s;
+    return ddpg_critic_shape(observation_dim, action_dim, c);
   }
 
  private:
@@ -715,44 +590,9 @@ class DDPG {
   bool diverged_ = false;               // a step made the agent non-finite (update_toward)
   Matrix smoothed_actions_;             // ã (A×batch), target_policy_noise > 0 only
   Matrix critic_input_, dq_dinput_, dloss_daction_, observation_;
-  Vector act_scratch_a_, act_scratch_b_;  // act()'s layer outputs (float: the single-vector kernel)
-  Vector act_gather_value_;               // and its gathered inputs
-  Eigen::VectorXi act_gather_column_;
+  nn::VectorForward act_forward_;  // act()'s single-vector forward (float only)
   Row targets_, dloss_dq_;
   std::uint64_t updates_ = 0;
-};
-
-/// rl::DDPG's deterministic batched actor as a rollout actor: converts to the agent's
-/// scalar and calls act_batch() in chunks of at most the network's batch capacity.
-template <class Scalar = float>
-class DDPGActor {
- public:
-  explicit DDPGActor(DDPG<Scalar>& agent)
-      : agent_(&agent),
-        chunk_(agent.actor().max_batch()),
-        obs_(agent.observation_dim(), agent.actor().max_batch()),
-        act_(agent.action_dim(), agent.actor().max_batch()) {}
-
-  void operator()(const Eigen::Ref<const Eigen::MatrixXd>& observations, Eigen::Ref<Eigen::MatrixXd> actions) {
-    PGGPM_ENSURE(observations.rows() == agent_->observation_dim() && actions.rows() == agent_->action_dim() &&
-                     actions.cols() == observations.cols(),
-                 "DDPGActor: observations %lldx%lld and actions %lldx%lld do not match the agent (%lld, %lld)",
-                 static_cast<long long>(observations.rows()), static_cast<long long>(observations.cols()),
-                 static_cast<long long>(actions.rows()), static_cast<long long>(actions.cols()),
-                 static_cast<long long>(agent_->observation_dim()), static_cast<long long>(agent_->action_dim()));
-    for (Eigen::Index begin = 0; begin < observations.cols(); begin += chunk_) {
-      const Eigen::Index n = std::min(chunk_, observations.cols() - begin);
-      obs_.leftCols(n) = observations.middleCols(begin, n).template cast<Scalar>();
-      agent_->act_batch(obs_.leftCols(n), act_.leftCols(n));
-      actions.middleCols(begin, n) = act_.leftCols(n).template cast<double>();
-    }
-  }
-
- private:
-  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  DDPG<Scalar>* agent_;
-  Eigen::Index chunk_;
-  Matrix obs_, act_;
 };
 
 }  // namespace pggpm::rl

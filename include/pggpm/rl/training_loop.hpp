@@ -66,6 +66,7 @@
 #include "pggpm/io/binary.hpp"
 #include "pggpm/io/rng_record.hpp"
 #include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/ddpg_actor.hpp"
 #include "pggpm/rl/model/augmentation.hpp"
 #include "pggpm/rl/model/concepts.hpp"
 #include "pggpm/rl/model/gp_rollout_model.hpp"

@@ -7,6 +7,7 @@
 #include "pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
 #include "pggpm/rl/ddpg.hpp"
+#include "pggpm/rl/ddpg_actor.hpp"
 #include "pggpm/rl/model/augmentation.hpp"
 #include "pggpm/rl/model/imaginary_rollout.hpp"
 
