@@ -214,6 +214,7 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("sample_predictions", g.rollout.sample_predictions, "sample predictions instead of the mean");
   b.bind("known_reward", g.rollout.known_reward, "environment's reward instead of the reward GP");
   b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)", true);
+  b.bind("optimism", g.rollout.optimism,
          "exploration bonus beta: each imagined reward gets beta * sqrt(predictive variance) (0: off)");
   b.bind("project", g.rollout.project, "project predictions onto valid observations");
   b.bind("value_expansion_horizon", g.value_expansion.horizon,

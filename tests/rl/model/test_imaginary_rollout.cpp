@@ -321,6 +321,35 @@ TEST(ImaginaryRollout, SampledPredictionsHaveThePredictedSpread) {
   EXPECT_NEAR(rsd, 0.2, 0.03);
 }
 
+// The optimism bonus: every stored reward is the reward without it plus β √v, for the
+// known reward and the learned one alike; the transitions themselves do not change.
+TEST(ImaginaryRollout, OptimismAddsBetaTimesThePredictiveStandardDeviationToEachReward) {
+  TruePendulumModel model;
+  model.variance = 0.09;  // √v = 0.3
+  for (const bool known : {true, false}) {
+    ImaginaryRolloutConfig config;
+    config.horizon = 3;
+    config.noise_sigma = 0;
+    config.known_reward = known;
+    const Eigen::MatrixXd starts = pendulum_starts(8);
+    ReplayBuffer<float> plain(3, 1, 100), optimistic(3, 1, 100);
+    Pcg64 rng_a(4), rng_b(4);
+    ImaginaryRollout<Pendulum>(config, kLow, kHigh, 8).run(starts, Policy{}, model, rng_a, plain);
+    config.optimism = 2.5;
+    ImaginaryRollout<Pendulum>(config, kLow, kHigh, 8).run(starts, Policy{}, model, rng_b, optimistic);
+    ASSERT_EQ(plain.size(), 24);
+    ASSERT_EQ(optimistic.size(), 24);
+    for (Eigen::Index i = 0; i < plain.size(); ++i) {
+      EXPECT_EQ(optimistic.observation(i), plain.observation(i)) << i;
+      EXPECT_EQ(optimistic.next_observation(i), plain.next_observation(i)) << i;
+      EXPECT_EQ(optimistic.action(i), plain.action(i)) << i;
+      // Both rounded to float from the same double sums: equal up to that rounding.
+      EXPECT_NEAR(optimistic.reward(i), plain.reward(i) + 2.5 * 0.3, 1e-5 * (1 + std::abs(plain.reward(i))))
+          << (known ? "known" : "learned") << " reward, transition " << i;
+    }
+  }
+}
+
 TEST(ImaginaryRollout, SameSeedSameTransitionsBitForBit) {
   ImaginaryRolloutConfig config;
   config.horizon = 3;
@@ -349,6 +378,11 @@ TEST(ImaginaryRollout, RejectsBadInput) {
   bad = {};
   bad.noise_sigma = -1;
   EXPECT_THROW(ImaginaryRollout<Pendulum>(bad, kLow, kHigh, 4), Error);
+  for (const double optimism : {-0.5, double(NAN), double(INFINITY)}) {
+    bad = {};
+    bad.optimism = optimism;
+    EXPECT_THROW(ImaginaryRollout<Pendulum>(bad, kLow, kHigh, 4), Error) << optimism;
+  }
   EXPECT_THROW(ImaginaryRollout<Pendulum>({}, kHigh, kLow, 4), Error);
   EXPECT_THROW(ImaginaryRollout<Pendulum>({}, kLow, kHigh, 0), Error);
 

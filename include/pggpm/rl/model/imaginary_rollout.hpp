@@ -15,6 +15,7 @@
 //     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
 //     r_t ← Env::reward(x_t, a_t) or Env::transition_reward(x_t, a_t, x_{t+1}) (known
 //           reward)                                or r̂ (+ √w ε'' when sampling)
+//           + β √v                                 (optimism β > 0: exploration)
 //     d_t ← Env::terminal_observation(x_{t+1})     (false without that hook)
 //     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = d_t)}; a terminal branch stops
 //
@@ -35,7 +36,7 @@
 // The model is a rollout model (concepts.hpp).
 //
 // The actor is any callable `actor(const Eigen::Ref<const Eigen::MatrixXd>& obs (S×n),
-// Eigen::Ref<Eigen::MatrixXd> actions (A×n))`; rl::DDPGActor (ddpg.hpp) adapts the agent's
+// Eigen::Ref<Eigen::MatrixXd> actions (A×n))`; rl::DDPGActor (ddpg_actor.hpp) adapts the agent's
 // batched actor to it.
 //
 // run() allocates nothing after construction (given an allocation-free model and actor).
@@ -79,6 +80,12 @@ struct ImaginaryRolloutConfig {
   /// Map predictions back to valid observations with Env::project_observation
   /// (cos² + sin² = 1, |θ̇| ≤ 8 for Pendulum).
   bool project = true;
+  /// Exploration from the model's uncertainty (docs/spec.md §5.7): every imagined reward
+  /// gets the bonus β √v, v the model's predictive variance of x' (GPRolloutModel: the
+  /// largest entry's, in observation units), so the critic values the transitions the
+  /// model does not know yet and the actor is drawn towards them. Costs the variance at
+  /// every imagined step. 0: off (the paper).
+  double optimism = 0;
 
   void validate() const {
     PGGPM_ENSURE(horizon >= 1 && horizon <= 1000, "ImaginaryRolloutConfig.horizon must be in [1, 1000] (got %d)",
@@ -91,6 +98,8 @@ struct ImaginaryRolloutConfig {
                  "ImaginaryRolloutConfig.noise_sigma must be finite and >= 0 (got %g)", noise_sigma);
     PGGPM_ENSURE(max_variance > 0 && !std::isnan(max_variance),
                  "ImaginaryRolloutConfig.max_variance must be > 0 (got %g)", max_variance);
+    PGGPM_ENSURE(optimism >= 0 && std::isfinite(optimism),
+                 "ImaginaryRolloutConfig.optimism must be finite and >= 0 (got %g)", optimism);
   }
 };
 
@@ -173,7 +182,8 @@ class ImaginaryRollout {
     Index alive = starts.cols();
     for (Index j = 0; j < alive; ++j)
       for (Index i = 0; i < S; ++i) x_(i, j) = to_scalar(starts(i, j));
-    const bool want_variance = config_.sample_predictions || std::isfinite(config_.max_variance);
+    const bool want_variance =
+        config_.sample_predictions || std::isfinite(config_.max_variance) || config_.optimism > 0;
     const bool want_reward = !config_.known_reward;
     ImaginedStepRule rule;
     rule.learned_reward = want_reward;
@@ -181,6 +191,7 @@ class ImaginaryRollout {
     rule.max_variance = config_.max_variance;
     rule.project = config_.project;
     rule.sampler = config_.sample_predictions ? &rng : nullptr;
+    rule.optimism = config_.optimism;
     for (int t = 0; t < horizon && alive > 0; ++t) {
       // Act: π(x) + noise, clipped, rounded to the stored precision.
       actor(x_.leftCols(alive), a_.leftCols(alive));
