@@ -103,6 +103,7 @@ class ConfigBinder {
     };
     f.add_cli = [&value, name, help, allow_infinity](CLI::App& app) {
       if constexpr (std::is_same_v<T, bool>) {
+        (void)allow_infinity;  // no numeric check for a bool
         app.add_option("--" + name, value, help + " (true/false)")->capture_default_str();
       } else {
         app.add_option("--" + name, value, help)->capture_default_str()->check(strict_number<T>(allow_infinity));

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <optional>
 
-namespace pggpm::envs {
-namespace {
+// The plants are outside the anonymous namespace: their unused constants would warn there.
+namespace pggpm::envs::contract_fixtures {
 
 using Obs = Eigen::Matrix<double, 2, 1>;
 using Act = Eigen::Matrix<double, 1, 1>;
@@ -68,6 +68,13 @@ struct NoCheckpoints {
   using Action = Act;
   void save(io::BinaryWriter&) const {}
 };
+
+}  // namespace pggpm::envs::contract_fixtures
+
+namespace pggpm::envs {
+namespace {
+
+using namespace contract_fixtures;
 
 TEST(EnvironmentContract, ACompletePlantMeetsEveryRequirement) {
   static_assert(is_environment_v<Plant>);
