@@ -2,11 +2,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# pggpm_add_test(<name> [INTEGRATION] <sources...>): one googletest program, its cases
-# discovered by ctest and labelled "unit" or "integration" (ctest -L unit). Integration
-# programs run whole training loops, the experiment runner or the apps' code: they are most
-# of the suite's build, and PGGPM_UNIT_TESTS_ONLY leaves them out (the sanitizer presets,
-# whose memory checks the unit programs and tools/fuzz.sh's loaders cover).
+# pggpm_add_test(<name> [INTEGRATION | ALLOCATION] <sources...>): one googletest program,
+# its cases discovered by ctest and labelled "unit" or "integration" (ctest -L unit).
+# Integration programs run whole training loops, the experiment runner or the apps' code:
+# they are most of the suite's build, and PGGPM_UNIT_TESTS_ONLY leaves them out (the
+# sanitizer presets, whose memory checks the unit programs and tools/fuzz.sh's loaders
+# cover). Allocation programs are unit programs that check the hot paths allocate nothing
+# (Eigen's malloc guard, tests/support/no_malloc.hpp): a property no sanitizer adds to, so
+# builds with -fsanitize leave them out (they would be a fifth of such a build).
 function(pggpm_add_test name)
   set(_sources ${ARGN})
   set(_label unit)
@@ -14,6 +17,11 @@ function(pggpm_add_test name)
     list(REMOVE_AT _sources 0)
     set(_label integration)
     if(PGGPM_UNIT_TESTS_ONLY)
+      return()
+    endif()
+  elseif(ARGV1 STREQUAL "ALLOCATION")
+    list(REMOVE_AT _sources 0)
+    if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
       return()
     endif()
   endif()

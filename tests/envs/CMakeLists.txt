@@ -2,10 +2,10 @@
 pggpm_add_test(test_envs_environment_contract test_environment_contract.cpp)
 pggpm_add_test(test_envs_pendulum test_pendulum.cpp)
 pggpm_add_test(test_envs_pendulum_replay test_pendulum_replay.cpp)
-pggpm_add_test(test_envs_pendulum_no_malloc test_pendulum_no_malloc.cpp)
+pggpm_add_test(test_envs_pendulum_no_malloc ALLOCATION test_pendulum_no_malloc.cpp)
 pggpm_add_test(test_envs_mountain_car test_mountain_car.cpp)
 pggpm_add_test(test_envs_mountain_car_replay test_mountain_car_replay.cpp)
-pggpm_add_test(test_envs_mountain_car_no_malloc test_mountain_car_no_malloc.cpp)
+pggpm_add_test(test_envs_mountain_car_no_malloc ALLOCATION test_mountain_car_no_malloc.cpp)
 pggpm_add_test(test_envs_mountain_car_training INTEGRATION test_mountain_car_training.cpp)
 
 # The Box2D environments (pggpm::box2d_envs), when built.

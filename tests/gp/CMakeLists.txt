@@ -2,7 +2,7 @@
 pggpm_add_test(test_gp_kernel test_kernel.cpp)
 pggpm_add_test(test_gp_sparse_online_gp test_sparse_online_gp.cpp)
 pggpm_add_test(test_gp_transition_reward_gp test_transition_reward_gp.cpp)
-pggpm_add_test(test_gp_no_malloc test_no_malloc.cpp)
+pggpm_add_test(test_gp_no_malloc ALLOCATION test_no_malloc.cpp)
 pggpm_add_test(test_gp_cholesky test_cholesky.cpp)
 pggpm_add_test(test_gp_marginal_likelihood test_marginal_likelihood.cpp)
 pggpm_add_test(test_gp_hyperparameter_fit test_hyperparameter_fit.cpp)
