@@ -190,7 +190,7 @@ TEST(TD3, OptionsOffAreDDPGBitForBit) {
   off.target_noise_clip = 0.3;
   Pcg64 r_ddpg(11), r_off(11), r_init(11);
   DDPG<double> ddpg(3, low, high, small_config(), r_ddpg), plain(3, low, high, off, r_off);
-  nn::MLP<double> actor(DDPG<double>::actor_shape(3, 2, off), 1), critic(DDPG<double>::critic_shape(3, 2, off), 1);
+  nn::MLP<double> actor(ddpg_actor_shape(3, 2, off), 1), critic(ddpg_critic_shape(3, 2, off), 1);
   nn::initialize(actor, r_init, nn::InitConfig{off.final_layer_init});
   nn::initialize(critic, r_init, nn::InitConfig{off.final_layer_init});
   EXPECT_TRUE(same_state(r_ddpg, r_init) && same_state(r_off, r_init)) << "no draw beyond the two networks";

@@ -79,34 +79,6 @@ namespace pggpm::envs {
 namespace detail {
 
 template <class E, class = void>
-struct has_environment_members : std::false_type {};
-
-template <class E>
-struct has_environment_members<
-    E, std::void_t<decltype(E::kObservationDim), decltype(E::kActionDim), decltype(E::kMaxEpisodeSteps),
-                   typename E::Observation, typename E::Action, decltype(std::declval<const E&>().action_low()),
-                   decltype(std::declval<const E&>().action_high()), decltype(std::declval<E&>().reset()),
-                   decltype(std::declval<E&>().reset(std::uint64_t{0})),
-                   decltype(std::declval<E&>().step(std::declval<const typename E::Action&>())),
-                   decltype(std::declval<const E&>().elapsed_steps()),
-                   decltype(std::declval<const E&>().save(std::declval<io::BinaryWriter&>())),
-                   decltype(std::declval<E&>().load(std::declval<io::BinaryReader&>()))>> {
-  using Obs = typename E::Observation;
-  using Act = typename E::Action;
-  static constexpr bool dims_ok = E::kObservationDim > 0 && E::kActionDim > 0 && E::kMaxEpisodeSteps >= 0;
-  static constexpr bool types_ok = std::is_same_v<Obs, Eigen::Matrix<double, E::kObservationDim, 1>> &&
-                                   std::is_same_v<Act, Eigen::Matrix<double, E::kActionDim, 1>>;
-  static constexpr bool signatures_ok =
-      std::is_same_v<decltype(std::declval<const E&>().action_low()), Act> &&
-      std::is_same_v<decltype(std::declval<const E&>().action_high()), Act> &&
-      std::is_same_v<decltype(std::declval<E&>().reset()), Obs> &&
-      std::is_same_v<decltype(std::declval<E&>().reset(std::uint64_t{0})), Obs> &&
-      std::is_same_v<decltype(std::declval<E&>().step(std::declval<const Act&>())), StepResult<Obs>> &&
-      std::is_convertible_v<decltype(std::declval<const E&>().elapsed_steps()), long long>;
-  static constexpr bool value = dims_ok && types_ok && signatures_ok;
-};
-
-template <class E, class = void>
 struct has_known_reward : std::false_type {};
 template <class E>
 struct has_known_reward<E, std::void_t<decltype(E::reward(std::declval<const typename E::Observation&>(),
@@ -142,7 +114,7 @@ struct has_terminal_observation<
     : std::bool_constant<
           std::is_same_v<decltype(E::terminal_observation(std::declval<const typename E::Observation&>())), bool>> {};
 
-// One requirement each, for check_environment()'s messages.
+// The contract, one requirement each (is_environment_v; check_environment()'s messages).
 template <class E, class = void>
 struct has_dimensions : std::false_type {};
 template <class E>
@@ -189,6 +161,18 @@ struct has_checkpoints<E, std::void_t<decltype(std::declval<const E&>().save(std
                                       decltype(std::declval<E&>().load(std::declval<io::BinaryReader&>()))>>
     : std::true_type {};
 
+/// Every requirement above (the traits that name E::Action or E::Observation are asked only
+/// once those types exist).
+template <class E>
+constexpr bool meets_environment_contract() {
+  if constexpr (!has_dimensions<E>::value || !has_vector_types<E>::value) {
+    return false;
+  } else {
+    return E::kObservationDim > 0 && E::kActionDim > 0 && E::kMaxEpisodeSteps >= 0 && has_action_bounds<E>::value &&
+           has_reset<E>::value && has_step<E>::value && has_elapsed_steps<E>::value && has_checkpoints<E>::value;
+  }
+}
+
 }  // namespace detail
 
 /// The contract checked one requirement at a time, so that a type which misses one is told
@@ -228,7 +212,7 @@ constexpr bool check_environment() {
 /// True when E provides the environment contract above (dimensions, types, bounds,
 /// reset, step, elapsed_steps, save/load) with the documented signatures.
 template <class E>
-inline constexpr bool is_environment_v = detail::has_environment_members<E>::value;
+inline constexpr bool is_environment_v = detail::meets_environment_contract<E>();
 
 /// True when E has the static known reward E::reward(obs, action) (a double).
 template <class E>

@@ -69,10 +69,10 @@ class DDPG {
       : config_((config.validate(), config)),
         observation_dim_(observation_dim),
         action_dim_(action_low.size()),
-        actor_(actor_shape(observation_dim, action_low.size(), config), config.batch_size),
-        critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
-        target_actor_(actor_shape(observation_dim, action_low.size(), config), config.batch_size),
-        target_critic_(critic_shape(observation_dim, action_low.size(), config), config.batch_size),
+        actor_(ddpg_actor_shape(observation_dim, action_low.size(), config), config.batch_size),
+        critic_(ddpg_critic_shape(observation_dim, action_low.size(), config), config.batch_size),
+        target_actor_(ddpg_actor_shape(observation_dim, action_low.size(), config), config.batch_size),
+        target_critic_(ddpg_critic_shape(observation_dim, action_low.size(), config), config.batch_size),
         actor_optimizer_(actor_.parameter_count(), nn::AdamConfig{config.actor_learning_rate, 0.9, 0.999, 1e-8,
                                                                   config.actor_weight_decay, config.max_grad_norm}),
         critic_optimizer_(critic_.parameter_count(), critic_adam_config(config)) {
@@ -491,14 +491,6 @@ class DDPG {
     if (smoothing_rng_) smoothing_rng_ = smoothing_rng;
     updates_ = updates;
     diverged_ = false;
-  }
-
-  /// The networks' shapes for `c` (rl/ddpg_config.hpp).
-  static nn::MLPShape actor_shape(Index observation_dim, Index action_dim, const DDPGConfig& c) {
-    return ddpg_actor_shape(observation_dim, action_dim, c);
-  }
-  static nn::MLPShape critic_shape(Index observation_dim, Index action_dim, const DDPGConfig& c) {
-    return ddpg_critic_shape(observation_dim, action_dim, c);
   }
 
  private:
