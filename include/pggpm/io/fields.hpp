@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -199,6 +200,9 @@ class FieldReader {
   /// Reads `form`, or the earlier `old` form (another tag or version) of the same type.
   FieldReader(std::string_view record, RecordForm form, RecordForm old, const char* what)
       : FieldReader(record, names_old(record, form, old) ? old : form, what) {}
+  /// Reads `form`, or the first of the earlier forms `old` the record names.
+  FieldReader(std::string_view record, RecordForm form, std::initializer_list<RecordForm> old, const char* what)
+      : FieldReader(record, named_form(record, form, old), what) {}
 
   const char* what() const { return r_.what(); }
   std::uint32_t version() const { return version_; }
@@ -272,6 +276,12 @@ class FieldReader {
 
   // Whether the header names the old form: its tag (when the tags differ), or its version.
   // Anything else is read as the current form and gets its messages.
+  static RecordForm named_form(std::string_view record, RecordForm form, std::initializer_list<RecordForm> old) {
+    for (const RecordForm& o : old) {
+      if (names_old(record, form, o)) return o;
+    }
+    return form;
+  }
   static bool names_old(std::string_view record, RecordForm form, RecordForm old) {
     if (record.size() < kHeaderSize) return false;
     if (std::memcmp(form.tag, old.tag, 4) != 0) return std::memcmp(record.data() + 8, old.tag, 4) == 0;

@@ -93,10 +93,12 @@ struct EpisodeRecord {
   double actor_loss = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t updates = 0;  ///< cumulative agent updates
   // The model part (zero / NaN for DDPG).
-  std::uint64_t imaginary_samples = 0;  ///< cumulative imagined transitions stored in R_gp
-  std::uint64_t model_fits = 0;         ///< cumulative fits of M
-  std::int64_t transition_basis = 0;    ///< transition GP basis size after the episode
-  std::int64_t reward_basis = 0;        ///< reward GP basis size
+  std::uint64_t imaginary_samples = 0;    ///< cumulative imagined transitions stored in R_gp
+  std::uint64_t imagined_terminated = 0;  ///< cumulative rollout branches ended by a terminal observation
+  std::uint64_t expanded_batches = 0;     ///< cumulative minibatches with value-expanded critic targets
+  std::uint64_t model_fits = 0;           ///< cumulative fits of M
+  std::int64_t transition_basis = 0;      ///< transition GP basis size after the episode
+  std::int64_t reward_basis = 0;          ///< reward GP basis size
   /// Model one-step error on real transitions it had not seen (B before its last fit):
   /// mean squared error per observation entry and of the reward.
   double model_observation_mse = std::numeric_limits<double>::quiet_NaN();
@@ -202,6 +204,8 @@ class TrainingLoop {
     if (augmentation_) {
       const model::ModelAugmentationStats& st = augmentation_->stats();
       record.imaginary_samples = st.imaginary_samples;
+      record.imagined_terminated = st.terminated;
+      record.expanded_batches = st.expanded_batches;
       record.model_fits = st.fits;
       record.transition_basis = static_cast<std::int64_t>(augmentation_->transition_basis_size());
       record.reward_basis = static_cast<std::int64_t>(augmentation_->reward_basis_size());

@@ -5,10 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "pendulum_models.hpp"
 #include "pggpm/envs/pendulum.hpp"
+#include "pggpm/io/record.hpp"
+#include "pggpm/rl/ddpg.hpp"
+#include "record_mutation.hpp"
 
 namespace pggpm::rl::model {
 namespace {
@@ -265,6 +269,92 @@ TEST(ModelAugmentation, SaveLoadResumesBitForBit) {
   Acceleration d(other, TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   EXPECT_THROW(d.load(saved), Error);
   EXPECT_EQ(b.save(), before);
+}
+
+// A Pendulum whose observations with cos θ below 0.9 are terminal, so that rollouts and
+// value expansion end branches there.
+struct EndingPendulum : Pendulum {
+  static bool terminal_observation(const Observation& s) { return s[0] < 0.9; }
+};
+using EndingAcceleration = ModelAugmentation<EndingPendulum, TruePendulumModel>;
+
+// What the rollouts and the value-expanded targets imagined is kept in stats(), saved in
+// the record (MAUG v3), and starts at zero when an older record is read.
+TEST(ModelAugmentation, KeepsTerminalBranchesAndValueExpansionCounts) {
+  static_assert(envs::has_terminal_observation_v<EndingPendulum>);
+  ModelAugmentationConfig c = small_config();
+  c.rollout.horizon = 5;
+  c.value_expansion.horizon = 3;
+  DDPGConfig dc;
+  dc.actor_hidden = {8};
+  dc.critic_hidden = {8};
+  dc.batch_size = 16;
+  Pcg64 agent_rng(2);
+  DDPG<float> agent(3, kLow, kHigh, dc, agent_rng);
+  EndingAcceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(4), dc.batch_size);
+  Driver d(0);
+  for (int i = 0; i < 150; ++i) {
+    d.step(acc);
+    if (i % 60 == 59) acc.on_episode_end();  // fits at i = 59 and 119
+  }
+  const ModelAugmentationStats& st = acc.stats();
+  ASSERT_GT(st.rollout_batches, 0u);
+  // Each terminal branch stored exactly one terminal transition (R_gp never wrapped).
+  ASSERT_LT(acc.imaginary_replay().size(), c.imaginary_capacity);
+  std::uint64_t terminal_samples = 0;
+  for (Eigen::Index i = 0; i < acc.imaginary_replay().size(); ++i)
+    terminal_samples += acc.imaginary_replay().terminated(i);
+  EXPECT_GT(st.terminated, 0u);
+  EXPECT_EQ(st.terminated, terminal_samples);
+  EXPECT_LT(st.terminated, st.rollout_batches * static_cast<std::uint64_t>(c.rollout_batch));
+
+  ASSERT_TRUE(acc.expands_targets());
+  ReplayBatch<float> batch(3, 1, dc.batch_size);
+  Eigen::RowVectorXf y(dc.batch_size);
+  Pcg64 rng(9);
+  ImaginedStats sum;
+  for (int k = 0; k < 3; ++k) {
+    acc.sample_minibatch(d.real, rng, batch);
+    sum += acc.expand_targets(agent, batch, y);
+  }
+  EXPECT_EQ(st.expanded_batches, 3u);
+  EXPECT_GT(sum.transitions, 0u);
+  EXPECT_GT(sum.terminated, 0u);
+  EXPECT_EQ(st.expansion.transitions, sum.transitions);
+  EXPECT_EQ(st.expansion.terminated, sum.terminated);
+  EXPECT_EQ(st.expansion.stopped_variance, sum.stopped_variance);
+  EXPECT_EQ(st.expansion.stopped_invalid, sum.stopped_invalid);
+
+  // The counts survive save and load.
+  const std::string saved = acc.save();
+  EndingAcceleration b(c, TruePendulumModel{}, kLow, kHigh, Pcg64(5), dc.batch_size);
+  b.load(saved);
+  EXPECT_EQ(b.stats().terminated, st.terminated);
+  EXPECT_EQ(b.stats().expanded_batches, 3u);
+  EXPECT_EQ(b.stats().expansion.transitions, sum.transitions);
+  EXPECT_EQ(b.stats().expansion.terminated, sum.terminated);
+
+  // Version 2 is version 3 without the six counts (after the fingerprint, the step
+  // counter and the eight earlier counters): it loads, with those counts at zero and
+  // everything else as saved.
+  const std::size_t at = io::kHeaderSize + 3 * 8 + 8 + 8 * 8;
+  std::string v2 = saved;
+  v2.erase(at, 6 * 8);
+  const std::uint32_t two = 2;
+  std::memcpy(&v2[12], &two, 4);
+  v2 = test::resealed(v2);
+  EndingAcceleration old(c, TruePendulumModel{}, kLow, kHigh, Pcg64(5), dc.batch_size);
+  old.load(v2);
+  EXPECT_EQ(old.stats().terminated, 0u);
+  EXPECT_EQ(old.stats().expanded_batches, 0u);
+  EXPECT_EQ(old.stats().expansion.transitions, 0u);
+  EXPECT_EQ(old.stats().imaginary_samples, st.imaginary_samples);
+  EXPECT_EQ(old.stats().fits, st.fits);
+  EXPECT_EQ(old.imaginary_replay().size(), acc.imaginary_replay().size());
+  // A version-2 record holding the six counts is refused (the fields do not line up).
+  std::string wrong = saved;
+  std::memcpy(&wrong[12], &two, 4);
+  EXPECT_THROW(old.load(test::resealed(wrong)), Error);
 }
 
 TEST(ModelAugmentation, RejectsInvalidConfiguration) {

@@ -126,6 +126,11 @@ struct ModelAugmentationStats {
   std::uint64_t imaginary_samples = 0;  ///< imagined transitions stored in R_gp
   std::uint64_t stopped_variance = 0;   ///< branches stopped by the variance bound
   std::uint64_t stopped_invalid = 0;    ///< branches stopped by a non-finite prediction
+  std::uint64_t terminated = 0;         ///< branches ended by a terminal observation
+  /// Value expansion (value_expansion.hpp): the expand_targets() calls, and the imagined
+  /// steps of their branches summed over them.
+  std::uint64_t expanded_batches = 0;
+  ImaginedStats expansion;
   /// One-step error of the model on B just before the last fit (mean squared error per
   /// observation dimension, and of the reward); NaN before the first fit on a model.
   double holdout_observation_mse = std::numeric_limits<double>::quiet_NaN();
@@ -219,6 +224,7 @@ class ModelAugmentation {
     stats_.imaginary_samples += r.transitions;
     stats_.stopped_variance += r.stopped_variance;
     stats_.stopped_invalid += r.stopped_invalid;
+    stats_.terminated += r.terminated;
     return r.transitions;
   }
 
@@ -232,7 +238,10 @@ class ModelAugmentation {
   ValueExpansionStats expand_targets(Agent& agent, const ReplayBatch<Scalar>& batch,
                                      Eigen::Ref<Eigen::Matrix<Scalar, 1, Eigen::Dynamic>> targets) {
     PGGPM_ENSURE(expands_targets(), "ModelAugmentation::expand_targets: value expansion is off or there is no model");
-    return expansion_->targets(agent, model_, batch, targets);
+    const ValueExpansionStats s = expansion_->targets(agent, model_, batch, targets);
+    ++stats_.expanded_batches;
+    stats_.expansion += s;
+    return s;
   }
 
   /// k of the next rollout batch: rollout.horizon, or with a schedule (max_horizon >
@@ -283,10 +292,12 @@ class ModelAugmentation {
     ++stats_.fits;
   }
 
-  /// The record: "MAUG" v2 (the model augmentation). Version 2 is version 1 renamed: the
-  /// same payload, once written as "GPAC" v1, which load() still reads (kOldForm).
+  /// The record: "MAUG" v3 (the model augmentation). Version 3 adds the counts of terminal
+  /// branches and of value expansion to the counters; load() still reads version 2 and its
+  /// earlier name "GPAC" v1 (the same payload as v2), whose missing counts start at zero.
   static constexpr char kTag[5] = "MAUG";
-  static constexpr std::uint32_t kVersion = 2;
+  static constexpr std::uint32_t kVersion = 3;
+  static constexpr io::RecordForm kPreviousForm{"MAUG", 2};
   static constexpr io::RecordForm kOldForm{"GPAC", 1};
 
   /// The whole state: configuration fingerprint, counters, the stream, B, R_gp, the model.
@@ -296,12 +307,12 @@ class ModelAugmentation {
     return w.finish();
   }
 
-  /// Restores save()'s record (or the same payload as "GPAC" v1) into a component built
+  /// Restores save()'s record (or a "MAUG" v2 or "GPAC" v1 one) into a component built
   /// with the same configuration. Every part is validated before this component changes;
   /// only the model's own load() runs in place (last), so a record whose model part is bad
   /// leaves the model as that load() leaves it and everything else unchanged.
   void load(std::string_view record) {
-    io::FieldReader r(record, io::RecordForm{kTag, kVersion}, kOldForm, "model augmentation");
+    io::FieldReader r(record, io::RecordForm{kTag, kVersion}, {kPreviousForm, kOldForm}, "model augmentation");
     std::int64_t since = 0;
     ModelAugmentationStats st;
     Pcg64 rng = rng_;
@@ -328,6 +339,10 @@ class ModelAugmentation {
     PGGPM_FIELD_ENSURE(io, since >= 0, "model augmentation: corrupt step counter");
     io.pod(st.real_transitions, st.fits, st.rollout_batches, st.imaginary_samples, st.stopped_variance,
            st.stopped_invalid, st.holdout_observation_mse, st.holdout_reward_mse);
+    if (io.version() >= 3) {
+      io.pod(st.terminated, st.expanded_batches, st.expansion.transitions, st.expansion.stopped_variance,
+             st.expansion.stopped_invalid, st.expansion.terminated);
+    }
     io.rng(rng);
     // B and R_gp: a flag each, then the buffer's record when it is not empty.
     io.optional_record(buffer);

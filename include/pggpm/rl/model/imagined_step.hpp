@@ -81,6 +81,14 @@ struct ImaginedStats {
     ++transitions;
     return true;
   }
+
+  ImaginedStats& operator+=(const ImaginedStats& o) {
+    transitions += o.transitions;
+    stopped_variance += o.stopped_variance;
+    stopped_invalid += o.stopped_invalid;
+    terminated += o.terminated;
+    return *this;
+  }
 };
 
 /// The settings of the step.
