@@ -116,13 +116,15 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 # The compiled part (src/): pggpm::box2d_envs, the Box2D environments, built when Box2D
-# 2.4 is found; the core stays header-only and never links Box2D.
+# 2.4 is found (the core stays header-only and never links Box2D), and
+# pggpm::prebuilt_loops, the common training loops compiled once for the programs that
+# link it.
 find_package(box2d 2.4 CONFIG QUIET)
 option(PGGPM_BUILD_BOX2D "Build pggpm::box2d_envs (the Box2D environments, src/)" ${box2d_FOUND})
 if(PGGPM_BUILD_BOX2D)
   find_package(box2d 2.4 CONFIG REQUIRED)
-  add_subdirectory(src)
 endif()
+add_subdirectory(src)
 
 # The Python package's compiled module (python/, pggpm._core): on by default only where a
 # Python with its headers and nanobind is found (`pip install .` turns it on through

@@ -27,6 +27,10 @@ function(pggpm_add_test name)
   endif()
   add_executable(${name} ${_sources})
   pggpm_test_settings(${name})
+  if(_label STREQUAL "integration")
+    # Their training loops come compiled (src/prebuilt/, include/pggpm/rl/prebuilt_loops.hpp).
+    target_link_libraries(${name} PRIVATE pggpm::prebuilt_loops)
+  endif()
   if(PGGPM_TEST_PCH)
     # A program whose sources include no_malloc.hpp (which must come before any Eigen
     # header) takes the header set that starts with it.

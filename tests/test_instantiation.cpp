@@ -48,7 +48,7 @@ template class rl::model::ImaginaryRollout<envs::Pendulum, float>;
 template class rl::model::ImaginaryRollout<envs::Pendulum, double>;
 template class rl::model::ModelAugmentation<envs::Pendulum, rl::model::GPRolloutModel<3, 1>, float>;
 template class rl::model::ModelAugmentation<envs::Pendulum, rl::model::GPRolloutModel<3, 1>, double>;
-template class rl::TrainingLoop<envs::Pendulum, float>;
+// TrainingLoop<envs::Pendulum, float> is instantiated in src/prebuilt/ (pggpm::prebuilt_loops).
 template class rl::TrainingLoop<envs::Pendulum, double>;
 
 namespace {

@@ -4,6 +4,8 @@
 pggpm_add_app(train_pendulum main.cpp env_pendulum.cpp env_lunar_lander.cpp env_mountain_car.cpp)
 # Where tools/plot_learning_curves.py and the project's .venv live (the plot step).
 target_compile_definitions(train_pendulum PRIVATE PGGPM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The training loops, compiled once for it and the integration tests (src/prebuilt/).
+target_link_libraries(train_pendulum PRIVATE pggpm::prebuilt_loops)
 # GCC 12 at -O3: a false -Wfree-nonheap-object on the std::vector copy in
 # include/pggpm/experiment/summary.hpp percentile().
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

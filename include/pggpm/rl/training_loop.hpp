@@ -166,55 +166,7 @@ class TrainingLoop {
 
   /// One training episode (Algorithm 2, lines 6–26), then (if evaluation.episodes > 0 and one
   /// is due: evaluation_due) an evaluation.
-  EpisodeRecord run_episode() {
-    EpisodeRecord record;
-    const std::uint64_t steps_before = env_steps_;
-    gaussian_.reset();  // line 6
-    ou_.reset();
-    const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
-    Observation s = train_env_.reset(reset_seed);  // line 7
-    UpdateLosses losses;
-    for (;;) {                                     // line 8
-      select_action(s, action_);                   // line 9
-      const auto step = train_env_.step(action_);  // line 10
-      ++env_steps_;
-      record.train_return += step.reward;
-      replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
-      if (augmentation_) {
-        augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
-        if (learning()) augmentation_->maybe_rollout(actor_, replay_);                 // lines 12–16
-      }
-      if (learning()) {
-        const int updates = config_.updates.schedule(has_model()).per_real_step;
-        for (int u = 0; u < updates; ++u) update_agent(losses);  // lines 17–22
-      }
-      s = step.observation;
-      if (step.terminated || step.truncated) break;
-    }
-    if (augmentation_) augmentation_->on_episode_end();  // lines 23–26
-    plan(losses);
-    ++episodes_;
-    record.episode = episodes_;
-    record.env_steps = env_steps_;
-    if (losses.updates > 0) {
-      record.critic_loss = losses.critic / static_cast<double>(losses.updates);
-      if (losses.actor_updates > 0) record.actor_loss = losses.actor / static_cast<double>(losses.actor_updates);
-    }
-    record.updates = agent_.updates();
-    if (augmentation_) {
-      const model::ModelAugmentationStats& st = augmentation_->stats();
-      record.imaginary_samples = st.imaginary_samples;
-      record.imagined_terminated = st.terminated;
-      record.expanded_batches = st.expanded_batches;
-      record.model_fits = st.fits;
-      record.transition_basis = static_cast<std::int64_t>(augmentation_->transition_basis_size());
-      record.reward_basis = static_cast<std::int64_t>(augmentation_->reward_basis_size());
-      record.model_observation_mse = st.holdout_observation_mse;
-      record.model_reward_mse = st.holdout_reward_mse;
-    }
-    if (config_.evaluation.episodes > 0 && evaluation_due(steps_before)) record.evaluation = evaluate();
-    return record;
-  }
+  EpisodeRecord run_episode();
 
   /// Whether the episode that began after `steps_before` real steps ends with an
   /// evaluation (TrainingConfig::evaluation.interval_steps).
@@ -225,59 +177,16 @@ class TrainingLoop {
   }
 
   /// Returns of the deterministic policy from the fixed evaluation starts.
-  EvaluationResult evaluate() {
-    EvaluationResult result;
-    result.returns.reserve(config_.evaluation.episodes);
-    for (int i = 0; i < config_.evaluation.episodes; ++i)
-      result.returns.push_back(
-          policy_return(eval_env_, agent_,
-                        eval_env_.reset(config_.evaluation.seed_base + static_cast<std::uint64_t>(i))));
-    if (!result.returns.empty()) {
-      double sum = 0, sq = 0;
-      for (double r : result.returns) sum += r;
-      result.mean = sum / static_cast<double>(result.returns.size());
-      for (double r : result.returns) sq += (r - result.mean) * (r - result.mean);
-      result.stddev = std::sqrt(sq / static_cast<double>(result.returns.size()));
-    }
-    return result;
-  }
+  EvaluationResult evaluate();
 
   static constexpr char kTag[5] = "TRLP";
   static constexpr std::uint32_t kVersion = 2;
 
   /// The whole run state between episodes (with the model part, if on).
-  std::string save() const {
-    io::FieldWriter w(kTag, kVersion);
-    fields(w, *this, episodes_, env_steps_, init_rng_, explore_rng_, sample_rng_, reset_rng_, agent_, replay_,
-           gaussian_, ou_, augmentation_);
-    return w.finish();
-  }
+  std::string save() const;
 
   /// Restores save()'s record into a loop built with the same configuration and seed.
-  void load(std::string_view record) {
-    io::FieldReader r(record, io::RecordForm{kTag, kVersion}, "training run");
-    // Every part is loaded into a fresh object first and the loop takes them only once all
-    // loaded: a bad record leaves the loop as it was. The model part goes last (its own
-    // load() validates everything but the model before it changes anything).
-    std::uint64_t episodes = 0, steps = 0;
-    Pcg64 init = init_rng_, explore = explore_rng_, sample = sample_rng_, reset = reset_rng_;
-    Pcg64 scratch;  // the fresh agent's initial weights are replaced by the record's
-    Agent agent(S, low_, high_, loop_config_.agent, scratch);
-    ReplayBuffer<Scalar> replay(S, A, replay_.capacity());
-    GaussianNoise gaussian = gaussian_;
-    OrnsteinUhlenbeckNoise ou = ou_;
-    fields(r, *this, episodes, steps, init, explore, sample, reset, agent, replay, gaussian, ou, augmentation_);
-    agent_ = std::move(agent);
-    replay_ = std::move(replay);
-    gaussian_ = std::move(gaussian);
-    ou_ = std::move(ou);
-    episodes_ = episodes;
-    env_steps_ = steps;
-    init_rng_ = init;
-    explore_rng_ = explore;
-    sample_rng_ = sample;
-    reset_rng_ = reset;
-  }
+  void load(std::string_view record);
 
   /// The record's fields (io/fields.hpp): the loop's (const) parts when writing, fresh
   /// ones when reading (the model part, if on, is read in place, last).
@@ -307,32 +216,7 @@ class TrainingLoop {
   using Observation = typename Env::Observation;
   using Action = typename Env::Action;
 
-  TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed, std::optional<Model> model)
-      : loop_config_((config.validate<Env>(), config)),
-        config_(config.training),
-        seed_(seed),
-        train_env_(std::move(train_env)),
-        eval_env_(std::move(eval_env)),
-        init_rng_(SeedSequence(seed, {0})),
-        explore_rng_(SeedSequence(seed, {1})),
-        sample_rng_(SeedSequence(seed, {2})),
-        reset_rng_(SeedSequence(seed, {3})),
-        agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
-        replay_(S, A, config.training.replay.capacity),                                         // line 3
-        batch_(S, A, config.agent.batch_size),
-        targets_(config.agent.batch_size),
-        gaussian_(noise_scale(train_env_, config.training.exploration.sigma)),
-        ou_(noise_scale(train_env_, config.training.exploration.sigma), config.training.exploration.ou_theta,
-            config.training.exploration.ou_dt),
-        actor_(agent_) {
-    low_ = train_env_.action_low();
-    high_ = train_env_.action_high();
-    if (config.algorithm == Algorithm::kPGGPM) {  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
-      PGGPM_ENSURE(model.has_value(), "TrainingLoop: PGGPM needs a model");
-      augmentation_.emplace(config.augmentation, std::move(*model), low_, high_, Pcg64(SeedSequence(seed, {4})),
-                            config.agent.batch_size);
-    }
-  }
+  TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config, std::uint64_t seed, std::optional<Model> model);
 
   static std::optional<Model> default_model(const LoopConfig& config) {
     if constexpr (std::is_constructible_v<Model, const gp::TransitionRewardGPConfig&, Eigen::Index>) {
@@ -367,64 +251,21 @@ class TrainingLoop {
   };
 
   /// Algorithm 2 lines 17–22: one minibatch, one agent update.
-  void update_agent(UpdateLosses& losses) {
-    if (config_.learning_rate.enabled()) agent_.set_learning_rate_scale(config_.learning_rate.scale(agent_.updates()));
-    sample_minibatch(batch_);
-    DDPGUpdateStats stats;
-    if (augmentation_ && augmentation_->expands_targets()) {  // value expansion
-      auto y = targets_.leftCols(batch_.size());
-      augmentation_->expand_targets(agent_, batch_, y);
-      stats = agent_.update(batch_, y);
-    } else {
-      stats = agent_.update(batch_);
-    }
-    losses.critic += stats.critic_loss;
-    if (stats.actor_updated) {
-      losses.actor += stats.actor_loss;
-      ++losses.actor_updates;
-    }
-    ++losses.updates;
-  }
+  void update_agent(UpdateLosses& losses);
 
   /// Planning between episodes (UpdateSchedule::planning_after_episode of the schedule in
   /// force), once the warm-up is over (so also right after a warm-up that ends with the
   /// episode, when the first model has just been fitted: the policy improves before the
   /// next real episode); with a model, a fresh rollout batch before every
   /// rollout_interval × updates.with_model.per_real_step updates.
-  void plan(UpdateLosses& losses) {
-    if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) return;
-    const Updates& u = config_.updates;
-    if (u.planning_until_steps > 0 && env_steps_ > static_cast<std::uint64_t>(u.planning_until_steps)) return;
-    const bool model = has_model();
-    const int updates = u.schedule(model).planning_after_episode;
-    const std::int64_t every = std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
-                                                             std::max(1, u.with_model.per_real_step));
-    for (int i = 0; i < updates; ++i) {
-      if (model && i % every == 0) augmentation_->rollout_now(actor_, replay_);
-      update_agent(losses);
-    }
-  }
+  void plan(UpdateLosses& losses);
 
   /// Warm-up: uniform in [low, high]. Afterwards: clip(π(s) + N_t, low, high).
-  void select_action(const Observation& s, Action& a) {
-    if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) {
-      for (int i = 0; i < A; ++i) a[i] = explore_rng_.uniform(low_[i], high_[i]);
-      return;
-    }
-    agent_.act(s, a);
-    if (config_.exploration.noise == NoiseType::kNone) return;
-    Eigen::Matrix<double, A, 1> n;
-    if (config_.exploration.noise == NoiseType::kGaussian) gaussian_.sample(explore_rng_, n);
-    else ou_.sample(explore_rng_, n);
-    for (int i = 0; i < A; ++i) a[i] = std::min(std::max(a[i] + n[i], low_[i]), high_[i]);
-  }
+  void select_action(const Observation& s, Action& a);
 
   /// Line 17: R alone for DDPG; R and R_gp (imaginary_fraction from R_gp once it holds
   /// samples) for PGGPM.
-  void sample_minibatch(ReplayBatch<Scalar>& out) {
-    if (augmentation_) augmentation_->sample_minibatch(replay_, sample_rng_, out);
-    else sample_mixed<Scalar>(replay_, nullptr, 0.0, sample_rng_, out);
-  }
+  void sample_minibatch(ReplayBatch<Scalar>& out);
 
   LoopConfig loop_config_;
   TrainingConfig config_;
@@ -444,4 +285,199 @@ class TrainingLoop {
   std::uint64_t episodes_ = 0, env_steps_ = 0;
 };
 
+// ---- The members, in the order of Algorithm 2 (declared in the class above; defined here so
+// that an explicit instantiation declaration, rl/prebuilt_loops.hpp, keeps them out of
+// the programs that link the compiled instantiations).
+
+template <class Env, class Scalar, class Model>
+TrainingLoop<Env, Scalar, Model>::TrainingLoop(Env train_env, Env eval_env, const LoopConfig& config,
+                                               std::uint64_t seed, std::optional<Model> model)
+    : loop_config_((config.validate<Env>(), config)),
+      config_(config.training),
+      seed_(seed),
+      train_env_(std::move(train_env)),
+      eval_env_(std::move(eval_env)),
+      init_rng_(SeedSequence(seed, {0})),
+      explore_rng_(SeedSequence(seed, {1})),
+      sample_rng_(SeedSequence(seed, {2})),
+      reset_rng_(SeedSequence(seed, {3})),
+      agent_(S, train_env_.action_low(), train_env_.action_high(), config.agent, init_rng_),  // lines 1–2
+      replay_(S, A, config.training.replay.capacity),                                         // line 3
+      batch_(S, A, config.agent.batch_size),
+      targets_(config.agent.batch_size),
+      gaussian_(noise_scale(train_env_, config.training.exploration.sigma)),
+      ou_(noise_scale(train_env_, config.training.exploration.sigma), config.training.exploration.ou_theta,
+          config.training.exploration.ou_dt),
+      actor_(agent_) {
+  low_ = train_env_.action_low();
+  high_ = train_env_.action_high();
+  if (config.algorithm == Algorithm::kPGGPM) {  // lines 3–4: R_gp ← ∅, M ← ∅, B ← ∅
+    PGGPM_ENSURE(model.has_value(), "TrainingLoop: PGGPM needs a model");
+    augmentation_.emplace(config.augmentation, std::move(*model), low_, high_, Pcg64(SeedSequence(seed, {4})),
+                          config.agent.batch_size);
+  }
+}
+
+template <class Env, class Scalar, class Model>
+EpisodeRecord TrainingLoop<Env, Scalar, Model>::run_episode() {
+  EpisodeRecord record;
+  const std::uint64_t steps_before = env_steps_;
+  gaussian_.reset();  // line 6
+  ou_.reset();
+  const std::uint64_t reset_seed = reset_rng_.below(std::uint64_t{1} << 31);
+  Observation s = train_env_.reset(reset_seed);  // line 7
+  UpdateLosses losses;
+  for (;;) {                                     // line 8
+    select_action(s, action_);                   // line 9
+    const auto step = train_env_.step(action_);  // line 10
+    ++env_steps_;
+    record.train_return += step.reward;
+    replay_.add(s, action_, step.reward, step.observation, step.terminated);  // line 11: R
+    if (augmentation_) {
+      augmentation_->on_real_transition(s, action_, step.reward, step.observation);  // line 11: B
+      if (learning()) augmentation_->maybe_rollout(actor_, replay_);                 // lines 12–16
+    }
+    if (learning()) {
+      const int updates = config_.updates.schedule(has_model()).per_real_step;
+      for (int u = 0; u < updates; ++u) update_agent(losses);  // lines 17–22
+    }
+    s = step.observation;
+    if (step.terminated || step.truncated) break;
+  }
+  if (augmentation_) augmentation_->on_episode_end();  // lines 23–26
+  plan(losses);
+  ++episodes_;
+  record.episode = episodes_;
+  record.env_steps = env_steps_;
+  if (losses.updates > 0) {
+    record.critic_loss = losses.critic / static_cast<double>(losses.updates);
+    if (losses.actor_updates > 0) record.actor_loss = losses.actor / static_cast<double>(losses.actor_updates);
+  }
+  record.updates = agent_.updates();
+  if (augmentation_) {
+    const model::ModelAugmentationStats& st = augmentation_->stats();
+    record.imaginary_samples = st.imaginary_samples;
+    record.imagined_terminated = st.terminated;
+    record.expanded_batches = st.expanded_batches;
+    record.model_fits = st.fits;
+    record.transition_basis = static_cast<std::int64_t>(augmentation_->transition_basis_size());
+    record.reward_basis = static_cast<std::int64_t>(augmentation_->reward_basis_size());
+    record.model_observation_mse = st.holdout_observation_mse;
+    record.model_reward_mse = st.holdout_reward_mse;
+  }
+  if (config_.evaluation.episodes > 0 && evaluation_due(steps_before)) record.evaluation = evaluate();
+  return record;
+}
+
+template <class Env, class Scalar, class Model>
+void TrainingLoop<Env, Scalar, Model>::update_agent(UpdateLosses& losses) {
+  if (config_.learning_rate.enabled()) agent_.set_learning_rate_scale(config_.learning_rate.scale(agent_.updates()));
+  sample_minibatch(batch_);
+  DDPGUpdateStats stats;
+  if (augmentation_ && augmentation_->expands_targets()) {  // value expansion
+    auto y = targets_.leftCols(batch_.size());
+    augmentation_->expand_targets(agent_, batch_, y);
+    stats = agent_.update(batch_, y);
+  } else {
+    stats = agent_.update(batch_);
+  }
+  losses.critic += stats.critic_loss;
+  if (stats.actor_updated) {
+    losses.actor += stats.actor_loss;
+    ++losses.actor_updates;
+  }
+  ++losses.updates;
+}
+
+template <class Env, class Scalar, class Model>
+void TrainingLoop<Env, Scalar, Model>::plan(UpdateLosses& losses) {
+  if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) return;
+  const Updates& u = config_.updates;
+  if (u.planning_until_steps > 0 && env_steps_ > static_cast<std::uint64_t>(u.planning_until_steps)) return;
+  const bool model = has_model();
+  const int updates = u.schedule(model).planning_after_episode;
+  const std::int64_t every = std::max<std::int64_t>(1, std::int64_t{loop_config_.augmentation.rollout_interval} *
+                                                           std::max(1, u.with_model.per_real_step));
+  for (int i = 0; i < updates; ++i) {
+    if (model && i % every == 0) augmentation_->rollout_now(actor_, replay_);
+    update_agent(losses);
+  }
+}
+
+template <class Env, class Scalar, class Model>
+void TrainingLoop<Env, Scalar, Model>::select_action(const Observation& s, Action& a) {
+  if (env_steps_ < static_cast<std::uint64_t>(config_.warmup_steps)) {
+    for (int i = 0; i < A; ++i) a[i] = explore_rng_.uniform(low_[i], high_[i]);
+    return;
+  }
+  agent_.act(s, a);
+  if (config_.exploration.noise == NoiseType::kNone) return;
+  Eigen::Matrix<double, A, 1> n;
+  if (config_.exploration.noise == NoiseType::kGaussian) gaussian_.sample(explore_rng_, n);
+  else ou_.sample(explore_rng_, n);
+  for (int i = 0; i < A; ++i) a[i] = std::min(std::max(a[i] + n[i], low_[i]), high_[i]);
+}
+
+template <class Env, class Scalar, class Model>
+void TrainingLoop<Env, Scalar, Model>::sample_minibatch(ReplayBatch<Scalar>& out) {
+  if (augmentation_) augmentation_->sample_minibatch(replay_, sample_rng_, out);
+  else sample_mixed<Scalar>(replay_, nullptr, 0.0, sample_rng_, out);
+}
+
+template <class Env, class Scalar, class Model>
+EvaluationResult TrainingLoop<Env, Scalar, Model>::evaluate() {
+  EvaluationResult result;
+  result.returns.reserve(config_.evaluation.episodes);
+  for (int i = 0; i < config_.evaluation.episodes; ++i)
+    result.returns.push_back(
+        policy_return(eval_env_, agent_,
+                      eval_env_.reset(config_.evaluation.seed_base + static_cast<std::uint64_t>(i))));
+  if (!result.returns.empty()) {
+    double sum = 0, sq = 0;
+    for (double r : result.returns) sum += r;
+    result.mean = sum / static_cast<double>(result.returns.size());
+    for (double r : result.returns) sq += (r - result.mean) * (r - result.mean);
+    result.stddev = std::sqrt(sq / static_cast<double>(result.returns.size()));
+  }
+  return result;
+}
+
+template <class Env, class Scalar, class Model>
+std::string TrainingLoop<Env, Scalar, Model>::save() const {
+  io::FieldWriter w(kTag, kVersion);
+  fields(w, *this, episodes_, env_steps_, init_rng_, explore_rng_, sample_rng_, reset_rng_, agent_, replay_, gaussian_,
+         ou_, augmentation_);
+  return w.finish();
+}
+
+template <class Env, class Scalar, class Model>
+void TrainingLoop<Env, Scalar, Model>::load(std::string_view record) {
+  io::FieldReader r(record, io::RecordForm{kTag, kVersion}, "training run");
+  // Every part is loaded into a fresh object first and the loop takes them only once all
+  // loaded: a bad record leaves the loop as it was. The model part goes last (its own
+  // load() validates everything but the model before it changes anything).
+  std::uint64_t episodes = 0, steps = 0;
+  Pcg64 init = init_rng_, explore = explore_rng_, sample = sample_rng_, reset = reset_rng_;
+  Pcg64 scratch;  // the fresh agent's initial weights are replaced by the record's
+  Agent agent(S, low_, high_, loop_config_.agent, scratch);
+  ReplayBuffer<Scalar> replay(S, A, replay_.capacity());
+  GaussianNoise gaussian = gaussian_;
+  OrnsteinUhlenbeckNoise ou = ou_;
+  fields(r, *this, episodes, steps, init, explore, sample, reset, agent, replay, gaussian, ou, augmentation_);
+  agent_ = std::move(agent);
+  replay_ = std::move(replay);
+  gaussian_ = std::move(gaussian);
+  ou_ = std::move(ou);
+  episodes_ = episodes;
+  env_steps_ = steps;
+  init_rng_ = init;
+  explore_rng_ = explore;
+  sample_rng_ = sample;
+  reset_rng_ = reset;
+}
+
 }  // namespace pggpm::rl
+
+#if defined(PGGPM_PREBUILT_LOOPS)
+#include "pggpm/rl/prebuilt_loops.hpp"  // the loops compiled in pggpm::prebuilt_loops
+#endif
