@@ -392,6 +392,9 @@ class SparseOnlineGP : private detail::BasisPosterior<Scalar_, detail::joined_di
   const SparseOnlineGPSettings& settings() const { return settings_; }
   const Kernel& kernel() const { return kernel_; }
   const SparseOnlineGPStats& stats() const { return stats_; }
+  /// How often an update found Σ indefinite and repaired it first (this object's life;
+  /// not in the records: gp/detail/basis_posterior.hpp, docs/spec.md §4.4).
+  std::uint64_t covariance_repairs() const { return Posterior::covariance_repairs_; }
   Scalar noise_variance() const { return noise_; }
   /// The jitter in use (config().jitter unless a refactorisation had to raise it).
   Scalar jitter() const { return inverse_.jitter(); }

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "pggpm/core/assert.hpp"
@@ -87,8 +88,8 @@ struct BasisPosterior {
     auto h = h_.head(m);
     // ŷ − f0 = qᵀ(μ − f0), h = Σq, c = δ² + qᵀh, σy² = c + σn².
     yhat_.noalias() = mean_.topRows(m).transpose() * q;
-    h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
-    const Scalar c = std::max(delta2, Scalar(0)) + std::max(q.dot(h), Scalar(0));
+    const Scalar qh = covariance_along(m, q, h);
+    const Scalar c = std::max(delta2, Scalar(0)) + qh;
     const Scalar sy2 = c + noise_;
     err_ = (y - prior_mean_ - yhat_) / sy2;
     if (!mean_update_fits(m, h) || !within_mean_bound((yhat_ + c * err_).cwiseAbs().maxCoeff())) return false;
@@ -112,14 +113,66 @@ struct BasisPosterior {
     auto q = q_.head(m);
     auto h = h_.head(m);
     yhat_.noalias() = mean_.topRows(m).transpose() * q;
-    h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
-    const Scalar sy2 = std::max(q.dot(h), Scalar(0)) + residual + noise_;
+    const Scalar sy2 = covariance_along(m, q, h) + residual + noise_;
     err_ = (y - prior_mean_ - yhat_) / sy2;
     if (!mean_update_fits(m, h)) return false;
     mean_.topRows(m).noalias() += h * err_.transpose();
     cov(m).template selfadjointView<Eigen::Lower>().rankUpdate(h, -Scalar(1) / sy2);
     alpha_fresh_ = false;
     return true;
+  }
+
+  // h = Σq and qᵀΣq (≥ 0), for grow() and project(). Σ is a covariance, but rounding over
+  // many downdates Σ − hhᵀ/σy² with a small noise variance can leave it indefinite; every
+  // further update then amplifies that (σy² falls below qᵀΣq + σn²) until μ overflows
+  // (docs/spec.md §4.4). So when qᵀΣq, or a diagonal entry of Σ, is negative beyond
+  // rounding, Σ is repaired first (repair_covariance()) and h recomputed. O(m²).
+  template <class Q, class H>
+  Scalar covariance_along(Eigen::Index m, const Q& q, H& h) {
+    if (m == 0) return Scalar(0);
+    h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
+    Scalar qh = q.dot(h);
+    const auto diagonal = cov(m).diagonal();
+    const Scalar scale = diagonal.cwiseAbs().maxCoeff();
+    const Scalar tolerance = 8 * kEpsilon * static_cast<Scalar>(m) * scale;
+    if (!(qh >= -tolerance * q.squaredNorm()) || !(diagonal.minCoeff() >= -tolerance)) {
+      repair_covariance(m);
+      ++covariance_repairs_;
+      h.noalias() = cov(m).template selfadjointView<Eigen::Lower>() * q;
+      qh = q.dot(h);
+    }
+    return std::max(qh, Scalar(0));
+  }
+
+  // Σ ← L D₊ Lᵀ: the LDLᵀ factorisation of Σ's lower triangle with its negative pivots
+  // set to 0 (and their columns of L), multiplied back: a positive semi-definite Σ that
+  // keeps every direction the factorisation found non-negative. In place in Σ's lower
+  // triangle (L below the diagonal, D on it), then back column by column from the last
+  // (column j of L D Lᵀ reads only columns ≤ j), with pc_ as the column's scratch.
+  // O(m³), allocation-free; μ is not touched.
+  void repair_covariance(Eigen::Index m) {
+    auto S = cov(m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      Scalar d = S(j, j);
+      for (Eigen::Index k = 0; k < j; ++k) d -= S(j, k) * S(j, k) * S(k, k);
+      if (!(d > 0)) d = 0;
+      S(j, j) = d;
+      for (Eigen::Index i = j + 1; i < m; ++i) {
+        Scalar v = S(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) v -= S(i, k) * S(j, k) * S(k, k);
+        S(i, j) = d > 0 ? v / d : Scalar(0);
+      }
+    }
+    auto column = pc_.head(m);
+    for (Eigen::Index j = m - 1; j >= 0; --j) {
+      for (Eigen::Index i = j; i < m; ++i) {
+        Scalar v = (i == j ? Scalar(1) : S(i, j)) * S(j, j);  // k = j: L_ij d_j (L_jj = 1)
+        for (Eigen::Index k = 0; k < j; ++k) v += S(i, k) * S(k, k) * S(j, k);
+        column[i] = v;
+      }
+      for (Eigen::Index i = j; i < m; ++i) S(i, j) = column[i];
+    }
+    alpha_fresh_ = false;
   }
 
   // |v| within the bound on μ − f0 (max_target_magnitude(), less a few ε for the
@@ -187,6 +240,7 @@ struct BasisPosterior {
   mutable Output yhat_, err_;
   mutable StoredMean alpha_;  // K⁻¹(μ − f0), valid while alpha_fresh_
   mutable bool alpha_fresh_ = true;
+  std::uint64_t covariance_repairs_ = 0;  // repair_covariance() calls (not in the records)
 };
 
 }  // namespace pggpm::gp::detail
