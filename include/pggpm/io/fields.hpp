@@ -199,7 +199,7 @@ class FieldReader {
   FieldReader& operator=(const FieldReader&) = delete;
   /// Reads `form`, or the earlier `old` form (another tag or version) of the same type.
   FieldReader(std::string_view record, RecordForm form, RecordForm old, const char* what)
-      : FieldReader(record, names_old(record, form, old) ? old : form, what) {}
+      : FieldReader(record, form, {old}, what) {}
   /// Reads `form`, or the first of the earlier forms `old` the record names.
   FieldReader(std::string_view record, RecordForm form, std::initializer_list<RecordForm> old, const char* what)
       : FieldReader(record, named_form(record, form, old), what) {}
@@ -274,14 +274,15 @@ class FieldReader {
     f.value = static_cast<T>(r_.pod<Stored>());
   }
 
-  // Whether the header names the old form: its tag (when the tags differ), or its version.
-  // Anything else is read as the current form and gets its messages.
+  // The first of the earlier forms `old` the header names; anything else is read as the
+  // current form and gets its messages.
   static RecordForm named_form(std::string_view record, RecordForm form, std::initializer_list<RecordForm> old) {
     for (const RecordForm& o : old) {
       if (names_old(record, form, o)) return o;
     }
     return form;
   }
+  // Whether the header names the old form: its tag (when the tags differ), or its version.
   static bool names_old(std::string_view record, RecordForm form, RecordForm old) {
     if (record.size() < kHeaderSize) return false;
     if (std::memcmp(form.tag, old.tag, 4) != 0) return std::memcmp(record.data() + 8, old.tag, 4) == 0;
