@@ -253,6 +253,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
   b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)", true);
   b.bind("optimism", g.rollout.optimism,
          "exploration bonus beta: each imagined reward gets beta * sqrt(predictive variance) (0: off)");
+  b.bind("optimism_half_life", g.rollout.optimism_half_life,
+         "real steps over which the exploration bonus beta halves (0: constant)");
   b.bind("project", g.rollout.project, "project predictions onto valid observations");
   b.bind("value_expansion_horizon", g.value_expansion.horizon,
          "H: imagined steps of the target policy in the critic's target (0: off)");

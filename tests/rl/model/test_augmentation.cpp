@@ -357,6 +357,43 @@ TEST(ModelAugmentation, KeepsTerminalBranchesAndValueExpansionCounts) {
   EXPECT_THROW(old.load(test::resealed(wrong)), Error);
 }
 
+// The optimism schedule (docs/spec.md §5.7): β₀ 2^(−n/h) after n real transitions, and the
+// rollouts store exactly that bonus on top of the reward a β = 0 twin stores.
+TEST(ModelAugmentation, OptimismHalvesEveryHalfLifeOfRealSteps) {
+  ModelAugmentationConfig c = small_config();
+  c.rollout.optimism = 8;
+  c.rollout.optimism_half_life = 40;
+  ModelAugmentationConfig plain_config = small_config();
+  TruePendulumModel model;
+  model.variance = 0.09;  // √v = 0.3
+  Acceleration acc(c, model, kLow, kHigh, Pcg64(1)), plain(plain_config, model, kLow, kHigh, Pcg64(1));
+  EXPECT_EQ(acc.optimism(), 8.0);
+  EXPECT_EQ(plain.optimism(), 0.0);
+  Driver d(3), e(3);
+  for (int i = 0; i < 40; ++i) d.step(acc, false), e.step(plain, false);
+  EXPECT_DOUBLE_EQ(acc.optimism(), 4.0);
+  for (int i = 0; i < 60; ++i) d.step(acc, false), e.step(plain, false);
+  const double beta = 8.0 / (4.0 * std::sqrt(2.0));  // n = 100 = 2.5 h
+  EXPECT_DOUBLE_EQ(acc.optimism(), beta);
+  ASSERT_TRUE(acc.on_episode_end());
+  ASSERT_TRUE(plain.on_episode_end());
+  acc.rollout_now(Policy{}, d.real);
+  plain.rollout_now(Policy{}, e.real);
+  ASSERT_EQ(acc.imaginary_replay().size(), 16);
+  ASSERT_EQ(plain.imaginary_replay().size(), 16);
+  for (Eigen::Index i = 0; i < 16; ++i) {
+    EXPECT_EQ(acc.imaginary_replay().next_observation(i), plain.imaginary_replay().next_observation(i)) << i;
+    const double r = plain.imaginary_replay().reward(i);
+    EXPECT_NEAR(acc.imaginary_replay().reward(i), r + beta * 0.3, 1e-5 * (1 + std::abs(r))) << i;
+  }
+  // Constant without a half-life.
+  c.rollout.optimism_half_life = 0;
+  Acceleration constant(c, model, kLow, kHigh, Pcg64(1));
+  Driver f(3);
+  for (int i = 0; i < 100; ++i) f.step(constant, false);
+  EXPECT_EQ(constant.optimism(), 8.0);
+}
+
 TEST(ModelAugmentation, RejectsInvalidConfiguration) {
   auto make = [](ModelAugmentationConfig c) { Acceleration acc(c, TruePendulumModel{}, kLow, kHigh, Pcg64(1)); };
   ModelAugmentationConfig c = small_config();
@@ -371,6 +408,11 @@ TEST(ModelAugmentation, RejectsInvalidConfiguration) {
   c = small_config();
   c.rollout.horizon = 0;
   EXPECT_THROW(make(c), Error);
+  for (const double h : {-1.0, double(NAN), double(INFINITY)}) {
+    c = small_config();
+    c.rollout.optimism_half_life = h;
+    EXPECT_THROW(make(c), Error) << h;
+  }
   Acceleration acc(small_config(), TruePendulumModel{}, kLow, kHigh, Pcg64(1));
   ReplayBuffer<float> real(3, 1, 10);
   EXPECT_THROW(acc.rollout_now(Policy{}, real), Error);  // no model yet

@@ -363,6 +363,26 @@ TEST(ImaginaryRollout, OptimismAddsBetaTimesThePredictiveStandardDeviationToEach
   }
 }
 
+// run()'s explicit β (a schedule's current value) is the configured β's twin.
+TEST(ImaginaryRollout, ExplicitOptimismEqualsTheConfiguredOne) {
+  TruePendulumModel model;
+  model.variance = 0.04;
+  ImaginaryRolloutConfig config;
+  config.horizon = 2;
+  const Eigen::MatrixXd starts = pendulum_starts(6);
+  ReplayBuffer<float> configured(3, 1, 100), explicit_beta(3, 1, 100);
+  Pcg64 rng_a(9), rng_b(9);
+  config.optimism = 1.75;
+  ImaginaryRollout<Pendulum>(config, kLow, kHigh, 6).run(starts, Policy{}, model, rng_a, configured);
+  config.optimism = 0;
+  ImaginaryRollout<Pendulum> rollout(config, kLow, kHigh, 6);
+  rollout.run(starts, Policy{}, model, rng_b, explicit_beta, 2, 1.75);
+  EXPECT_EQ(configured.save(), explicit_beta.save());
+  ReplayBuffer<float> out(3, 1, 100);
+  for (const double beta : {-1.0, double(NAN), double(INFINITY)})
+    EXPECT_THROW(rollout.run(starts, Policy{}, model, rng_b, out, 2, beta), Error) << beta;
+}
+
 TEST(ImaginaryRollout, SameSeedSameTransitionsBitForBit) {
   ImaginaryRolloutConfig config;
   config.horizon = 3;

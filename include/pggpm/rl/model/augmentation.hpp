@@ -219,7 +219,8 @@ class ModelAugmentation {
     real.sample(rng_, start_batch_);
     if (config_.start_from_next) starts_ = start_batch_.next_observations.template cast<double>();
     else starts_ = start_batch_.observations.template cast<double>();
-    const RolloutStats r = rollout_.run(starts_, std::forward<Actor>(actor), model_, rng_, imaginary_, horizon());
+    const RolloutStats r =
+        rollout_.run(starts_, std::forward<Actor>(actor), model_, rng_, imaginary_, horizon(), optimism());
     ++stats_.rollout_batches;
     stats_.imaginary_samples += r.transitions;
     stats_.stopped_variance += r.stopped_variance;
@@ -253,6 +254,14 @@ class ModelAugmentation {
     const double progress =
         std::min(1.0, static_cast<double>(stats_.fits - 1) / static_cast<double>(c.horizon_schedule_fits));
     return c.horizon + static_cast<int>(std::lround(progress * (c.max_horizon - c.horizon)));
+  }
+
+  /// β of the next rollout batch (docs/spec.md §5.7): rollout.optimism, or with a half-life
+  /// h > 0 rollout.optimism · 2^(−n/h) after n real transitions.
+  double optimism() const {
+    const ImaginaryRolloutConfig& c = config_.rollout;
+    if (c.optimism_half_life <= 0) return c.optimism;
+    return c.optimism * std::exp2(-static_cast<double>(stats_.real_transitions) / c.optimism_half_life);
   }
 
   /// Algorithm 2 line 17: a minibatch from R and R_gp (R alone while R_gp is empty).

@@ -85,6 +85,10 @@ struct ImaginaryRolloutConfig {
   /// model does not know yet and the actor is drawn towards them. Costs the variance at
   /// every imagined step. 0: off (the paper).
   double optimism = 0;
+  /// Real steps over which β halves (ModelAugmentation::optimism(): β₀ 2^(−n/h) after n
+  /// real transitions, docs/spec.md §5.7), so that the pull towards the unknown gives way
+  /// to the task's reward once the model has had time to find it. 0: β stays β₀.
+  double optimism_half_life = 0;
 
   void validate() const {
     constexpr int kMax = ConfigLimits::kMaxHorizon;
@@ -100,6 +104,8 @@ struct ImaginaryRolloutConfig {
                  "ImaginaryRolloutConfig.max_variance must be > 0 (got %g)", max_variance);
     PGGPM_ENSURE(optimism >= 0 && std::isfinite(optimism),
                  "ImaginaryRolloutConfig.optimism must be finite and >= 0 (got %g)", optimism);
+    PGGPM_ENSURE(optimism_half_life >= 0 && std::isfinite(optimism_half_life),
+                 "ImaginaryRolloutConfig.optimism_half_life must be finite and >= 0 (got %g)", optimism_half_life);
   }
 };
 
@@ -156,12 +162,21 @@ class ImaginaryRollout {
     return run(starts, std::forward<Actor>(actor), model, rng, out, config_.horizon);
   }
 
-  /// The same with `horizon` model steps per branch (a schedule's current k).
+  /// The same with `horizon` model steps per branch (a schedule's current k) and the
+  /// bonus β = `optimism` (a schedule's current β; config().optimism when omitted).
   template <class Model, class Actor>
   RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
                    ReplayBuffer<Scalar>& out, int horizon) {
+    return run(starts, std::forward<Actor>(actor), model, rng, out, horizon, config_.optimism);
+  }
+
+  template <class Model, class Actor>
+  RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
+                   ReplayBuffer<Scalar>& out, int horizon, double optimism) {
     PGGPM_ENSURE(horizon >= 1 && horizon <= ConfigLimits::kMaxHorizon,
                  "ImaginaryRollout::run: horizon must be in [1, %d] (got %d)", ConfigLimits::kMaxHorizon, horizon);
+    PGGPM_ENSURE(optimism >= 0 && std::isfinite(optimism),
+                 "ImaginaryRollout::run: optimism must be finite and >= 0 (got %g)", optimism);
     static_assert(is_rollout_model_v<Model>, "Model must be a rollout model (rl/model/concepts.hpp)");
     PGGPM_ENSURE(starts.rows() == S && starts.cols() <= max_branches_,
                  "ImaginaryRollout::run: starts are %lldx%lld, expected %d rows and at most %lld columns",
@@ -176,8 +191,7 @@ class ImaginaryRollout {
     Index alive = starts.cols();
     for (Index j = 0; j < alive; ++j)
       for (Index i = 0; i < S; ++i) x_(i, j) = to_scalar(starts(i, j));
-    const bool want_variance =
-        config_.sample_predictions || std::isfinite(config_.max_variance) || config_.optimism > 0;
+    const bool want_variance = config_.sample_predictions || std::isfinite(config_.max_variance) || optimism > 0;
     const bool want_reward = learned_reward_;
     ImaginedStepRule rule;
     rule.learned_reward = want_reward;
@@ -185,7 +199,7 @@ class ImaginaryRollout {
     rule.max_variance = config_.max_variance;
     rule.project = config_.project;
     rule.sampler = config_.sample_predictions ? &rng : nullptr;
-    rule.optimism = config_.optimism;
+    rule.optimism = optimism;
     for (int t = 0; t < horizon && alive > 0; ++t) {
       // Act: π(x) + noise, clipped, rounded to the stored precision.
       actor(x_.leftCols(alive), a_.leftCols(alive));
