@@ -35,6 +35,8 @@ TEST(RLModelNoMalloc, RolloutAugmentationStepAndFit) {
   c.rollout.sample_predictions = true;
   c.reward_source = RewardSource::kLearned;
   c.rollout.max_variance = 1.0;
+  c.rollout.optimism = 5;  // the exploration bonus and its schedule (docs/spec.md §5.7)
+  c.rollout.optimism_half_life = 50;
   ModelAugmentation<Pendulum, test::TruePendulumModel> acc(c, test::TruePendulumModel{}, low, high, Pcg64(2));
   ReplayBuffer<float> real(3, 1, 1000);
   ReplayBatch<float> batch(3, 1, 16);
