@@ -255,6 +255,8 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
          "exploration bonus beta: each imagined reward gets beta * sqrt(predictive variance) (0: off)");
   b.bind("optimism_half_life", g.rollout.optimism_half_life,
          "real steps over which the exploration bonus beta halves (0: constant)");
+  b.bind("optimism_cap", g.rollout.optimism_cap, "largest exploration bonus of one imagined step (inf: no bound)",
+         true);
   b.bind("project", g.rollout.project, "project predictions onto valid observations");
   b.bind("value_expansion_horizon", g.value_expansion.horizon,
          "H: imagined steps of the target policy in the critic's target (0: off)");

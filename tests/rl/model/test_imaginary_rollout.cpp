@@ -383,6 +383,38 @@ TEST(ImaginaryRollout, ExplicitOptimismEqualsTheConfiguredOne) {
     EXPECT_THROW(rollout.run(starts, Policy{}, model, rng_b, out, 2, beta), Error) << beta;
 }
 
+// The cap: each step's bonus is min(β √v, cap); above it every uncertain step gets the cap,
+// below it the bonus is untouched.
+TEST(ImaginaryRollout, OptimismCapBoundsEachStepsBonus) {
+  TruePendulumModel model;
+  model.variance = 0.09;  // √v = 0.3, β √v = 0.75
+  ImaginaryRolloutConfig config;
+  config.horizon = 2;
+  config.noise_sigma = 0;
+  const Eigen::MatrixXd starts = pendulum_starts(5);
+  const auto rewards = [&](double cap) {
+    config.optimism = cap < 0 ? 0 : 2.5;
+    config.optimism_cap = cap < 0 ? INFINITY : cap;
+    ReplayBuffer<float> out(3, 1, 100);
+    Pcg64 rng(2);
+    ImaginaryRollout<Pendulum>(config, kLow, kHigh, 5).run(starts, Policy{}, model, rng, out);
+    std::vector<double> r;
+    for (Eigen::Index i = 0; i < out.size(); ++i) r.push_back(out.reward(i));
+    return r;
+  };
+  const std::vector<double> plain = rewards(-1), capped = rewards(0.5), loose = rewards(1.0);
+  ASSERT_EQ(plain.size(), 10u);
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_NEAR(capped[i], plain[i] + 0.5, 1e-5 * (1 + std::abs(plain[i]))) << i;
+    EXPECT_NEAR(loose[i], plain[i] + 0.75, 1e-5 * (1 + std::abs(plain[i]))) << i;
+  }
+  for (const double cap : {-1.0, double(NAN)}) {
+    ImaginaryRolloutConfig bad;
+    bad.optimism_cap = cap;
+    EXPECT_THROW(ImaginaryRollout<Pendulum>(bad, kLow, kHigh, 4), Error) << cap;
+  }
+}
+
 TEST(ImaginaryRollout, SameSeedSameTransitionsBitForBit) {
   ImaginaryRolloutConfig config;
   config.horizon = 3;

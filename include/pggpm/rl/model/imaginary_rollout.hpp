@@ -15,7 +15,7 @@
 //     x_{t+1} ← m (+ √v ⊙ ε' when sampling)        then Env::project_observation
 //     r_t ← Env::reward(x_t, a_t) or Env::transition_reward(x_t, a_t, x_{t+1}) (known
 //           reward)                                or r̂ (+ √w ε'' when sampling)
-//           + β √v                                 (optimism β > 0: exploration)
+//           + min(β √v, cap)                       (optimism β > 0: exploration)
 //     d_t ← Env::terminal_observation(x_{t+1})     (false without that hook)
 //     R_gp ← R_gp ∪ {(x_t, a_t, r_t, x_{t+1}, terminated = d_t)}; a terminal branch stops
 //
@@ -80,7 +80,7 @@ struct ImaginaryRolloutConfig {
   /// (cos² + sin² = 1, |θ̇| ≤ 8 for Pendulum).
   bool project = true;
   /// Exploration from the model's uncertainty (docs/spec.md §5.7): every imagined reward
-  /// gets the bonus β √v, v the model's predictive variance of x' (GPRolloutModel: the
+  /// gets the bonus min(β √v, optimism_cap), v the model's predictive variance of x' (GPRolloutModel: the
   /// largest entry's, in observation units), so the critic values the transitions the
   /// model does not know yet and the actor is drawn towards them. Costs the variance at
   /// every imagined step. 0: off (the paper).
@@ -89,6 +89,11 @@ struct ImaginaryRolloutConfig {
   /// real transitions, docs/spec.md §5.7), so that the pull towards the unknown gives way
   /// to the task's reward once the model has had time to find it. 0: β stays β₀.
   double optimism_half_life = 0;
+  /// The largest bonus of one imagined step (the bonus is min(β √v, cap)): a young model's
+  /// variance is large everywhere, and an unbounded bonus then outweighs the task's reward
+  /// by orders of magnitude and drives the critic's values far beyond any return
+  /// (docs/measurements.md §7). ∞: no bound.
+  double optimism_cap = std::numeric_limits<double>::infinity();
 
   void validate() const {
     constexpr int kMax = ConfigLimits::kMaxHorizon;
@@ -106,6 +111,8 @@ struct ImaginaryRolloutConfig {
                  "ImaginaryRolloutConfig.optimism must be finite and >= 0 (got %g)", optimism);
     PGGPM_ENSURE(optimism_half_life >= 0 && std::isfinite(optimism_half_life),
                  "ImaginaryRolloutConfig.optimism_half_life must be finite and >= 0 (got %g)", optimism_half_life);
+    PGGPM_ENSURE(optimism_cap >= 0 && !std::isnan(optimism_cap),
+                 "ImaginaryRolloutConfig.optimism_cap must be >= 0 (got %g)", optimism_cap);
   }
 };
 
@@ -200,6 +207,7 @@ class ImaginaryRollout {
     rule.project = config_.project;
     rule.sampler = config_.sample_predictions ? &rng : nullptr;
     rule.optimism = optimism;
+    rule.optimism_cap = config_.optimism_cap;
     for (int t = 0; t < horizon && alive > 0; ++t) {
       // Act: π(x) + noise, clipped, rounded to the stored precision.
       actor(x_.leftCols(alive), a_.leftCols(alive));

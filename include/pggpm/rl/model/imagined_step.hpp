@@ -14,7 +14,7 @@
 //   x' ← Env::project_observation(x') (if the environment has it and projection is on),
 //        then rounded to the stored precision Scalar
 //   r  ← Env::transition_reward(x, a, x') (known reward, environments that have only that)
-//   r  ← r + β √v (the optimism bonus, when β = optimism > 0: docs/spec.md §5.7)
+//   r  ← r + min(β √v, cap) (the optimism bonus, when β = optimism > 0: docs/spec.md §5.7)
 //   invalid        if r is beyond Scalar's range
 //   terminal       Env::terminal_observation(x') (false without that hook)
 //
@@ -22,8 +22,10 @@
 // drop them, and then the transition stored (in Scalar) would not be the one scored.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "pggpm/core/assert.hpp"
 #include "pggpm/core/fp.hpp"
@@ -98,7 +100,8 @@ struct ImaginedStepRule {
   double max_variance = 0;
   bool project = true;       ///< Env::project_observation, when the environment has it
   Pcg64* sampler = nullptr;  ///< sample the predictive Gaussians from it (null: the means)
-  double optimism = 0;       ///< β of the bonus β √v on the reward (0: none)
+  double optimism = 0;       ///< β of the bonus min(β √v, cap) on the reward (0: none)
+  double optimism_cap = std::numeric_limits<double>::infinity();  ///< its largest value
 };
 
 template <class Scalar>
@@ -144,7 +147,7 @@ ImaginedStatus imagine_step(const ImaginedStepRule& rule, const Eigen::MatrixBas
   for (int i = 0; i < S; ++i) out.s_next[i] = stored_value<Scalar>(out.s_next[i]);
   if constexpr (!envs::has_known_reward_v<Env> && envs::has_transition_reward_v<Env>)
     if (!rule.learned_reward && out.s_next.allFinite()) r = Env::transition_reward(out.s, out.a, out.s_next);
-  if (rule.optimism > 0) r += rule.optimism * std::sqrt(std::max(variance, 0.0));
+  if (rule.optimism > 0) r += std::min(rule.optimism * std::sqrt(std::max(variance, 0.0)), rule.optimism_cap);
   // A prediction beyond Scalar's range (finite in double) is as unusable as NaN.
   if (!out.s_next.allFinite() || !std::isfinite(stored_value<Scalar>(r))) return ImaginedStatus::kInvalid;
   out.reward = r;
