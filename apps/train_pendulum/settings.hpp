@@ -251,8 +251,9 @@ inline void bind_all(ConfigBinder& b, Settings& s) {
               "imagined rewards: the environment's known reward, the reward GP's, or auto (known if the environment "
               "has one)");
   b.bind("max_variance", g.rollout.max_variance, "stop a branch above this predictive variance (inf: never)", true);
-  b.bind("optimism", g.rollout.optimism,
-         "exploration bonus beta: each imagined reward gets beta * sqrt(predictive variance) (0: off)");
+  b.bind(
+      "optimism", g.rollout.optimism,
+      "exploration bonus beta: each imagined reward gets min(beta * sqrt(predictive variance), optimism_cap) (0: off)");
   b.bind("optimism_half_life", g.rollout.optimism_half_life,
          "real steps over which the exploration bonus beta halves (0: constant)");
   b.bind("optimism_cap", g.rollout.optimism_cap, "largest exploration bonus of one imagined step (inf: no bound)",

@@ -80,10 +80,10 @@ struct ImaginaryRolloutConfig {
   /// (cos² + sin² = 1, |θ̇| ≤ 8 for Pendulum).
   bool project = true;
   /// Exploration from the model's uncertainty (docs/spec.md §5.7): every imagined reward
-  /// gets the bonus min(β √v, optimism_cap), v the model's predictive variance of x' (GPRolloutModel: the
-  /// largest entry's, in observation units), so the critic values the transitions the
-  /// model does not know yet and the actor is drawn towards them. Costs the variance at
-  /// every imagined step. 0: off (the paper).
+  /// gets the bonus min(β √v, optimism_cap), v the model's predictive variance of x'
+  /// (GPRolloutModel: the largest entry's, in observation units), so the critic values the
+  /// transitions the model does not know yet and the actor is drawn towards them. Costs
+  /// the variance at every imagined step. 0: off (the paper).
   double optimism = 0;
   /// Real steps over which β halves (ModelAugmentation::optimism(): β₀ 2^(−n/h) after n
   /// real transitions, docs/spec.md §5.7), so that the pull towards the unknown gives way
@@ -169,14 +169,15 @@ class ImaginaryRollout {
     return run(starts, std::forward<Actor>(actor), model, rng, out, config_.horizon);
   }
 
-  /// The same with `horizon` model steps per branch (a schedule's current k) and the
-  /// bonus β = `optimism` (a schedule's current β; config().optimism when omitted).
+  /// The same with `horizon` model steps per branch (a schedule's current k).
   template <class Model, class Actor>
   RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
                    ReplayBuffer<Scalar>& out, int horizon) {
     return run(starts, std::forward<Actor>(actor), model, rng, out, horizon, config_.optimism);
   }
 
+  /// The same with the bonus β = `optimism` (a schedule's current β,
+  /// ModelAugmentation::optimism()).
   template <class Model, class Actor>
   RolloutStats run(const Eigen::Ref<const Eigen::MatrixXd>& starts, Actor&& actor, Model& model, Pcg64& rng,
                    ReplayBuffer<Scalar>& out, int horizon, double optimism) {
