@@ -3,21 +3,21 @@
 #include <stdexcept>
 
 #include "fuzz_common.hpp"
-#include "settings.hpp"
+#include "pggpm/experiment/settings.hpp"
 
-using pggpm::apps::train_pendulum::bind_all;
-using pggpm::apps::train_pendulum::Settings;
+using pggpm::experiment::bind_all;
+using pggpm::experiment::Settings;
 
 std::string seed() {
   Settings s;
-  pggpm::apps::ConfigBinder b;
+  pggpm::experiment::ConfigBinder b;
   bind_all(b, s);
   return b.to_json().dump(2);
 }
 
 void consume(std::string_view data) {
   Settings s;
-  pggpm::apps::ConfigBinder b;
+  pggpm::experiment::ConfigBinder b;
   bind_all(b, s);
   try {
     b.apply_json_text(std::string(data));

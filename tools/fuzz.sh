@@ -15,13 +15,13 @@ bash tools/setup.sh --fuzz
 out=build/fuzz
 mkdir -p "$out"
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -Iinclude -Iapps/common -Iapps/train_pendulum -Itests/support -isystem /usr/include/eigen3)
+       -Iinclude -Itests/support -isystem /usr/include/eigen3)
 status=0
 # Build the stale targets, as many at a time as there are cores.
 stale=()
 for src in fuzz/fuzz_*.cpp; do
   name=$(basename "$src" .cpp)
-  if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include apps/common apps/train_pendulum fuzz tests/support -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
+  if [[ ! -x "$out/$name" || "$src" -nt "$out/$name" || -n "$(find include fuzz tests/support -newer "$out/$name" -name '*.hpp' -print -quit)" ]]; then
     stale+=("$src")
   fi
 done

@@ -38,7 +38,7 @@
 #include <vector>
 
 #include "app_main.hpp"
-#include "json_config.hpp"
+#include "cli_config.hpp"
 #include "pggpm/experiment/run_directory.hpp"
 
 #include "pggpm/core/rng.hpp"

@@ -7,12 +7,15 @@
 
 #include <atomic>
 
-#include "settings.hpp"
+#include "pggpm/experiment/settings.hpp"
 
 #include "pggpm/experiment/run.hpp"
 #include "pggpm/rl/ddpg.hpp"
 
 namespace pggpm::apps::train_pendulum {
+
+using experiment::EnvDefaults;
+using experiment::Settings;
 
 /// One environment of the tool: its defaults, its training, the fixed start whose return
 /// fills eval_hanging (null: none) and its plot's title (empty: episodes on the x axis;
@@ -30,9 +33,5 @@ extern std::atomic<bool> g_interrupted;
 int train_pendulum_env(Settings& s, experiment::Options o, bool plot, const Registered& reg);  // env_pendulum.cpp
 int train_lunar_lander(Settings& s, experiment::Options o, bool plot, const Registered& reg);  // env_lunar_lander.cpp
 int train_mountain_car(Settings& s, experiment::Options o, bool plot, const Registered& reg);  // env_mountain_car.cpp
-
-/// Return of the deterministic policy from the hanging start θ = π, θ̇ = 0 (PILCO's and
-/// Black-DROPS's protocol), one 200-step episode (env_pendulum.cpp).
-double hanging_return(rl::DDPG<float>& agent);
 
 }  // namespace pggpm::apps::train_pendulum

@@ -12,10 +12,10 @@
 //
 // Every configuration field is a flag of the same name (--help lists them) and a key of
 // the JSON config file, named after its place in rl::LoopConfig (updates.with_model.
-// per_real_step, exploration.sigma, ...); the older names are aliases (settings.hpp). Sizes are bounded and the memory
-// they need is estimated before anything is allocated (experiment/run_sizes.hpp). --out belongs to one process (an
-// exclusive lock); it must be empty, or hold a run of the same configuration (--resume),
-// or a previous run whose outputs --overwrite removes (experiment/outputs.hpp). Writes to
+// per_real_step, exploration.sigma, ...); the older names are aliases (experiment/settings.hpp). Sizes are bounded and
+// the memory they need is estimated before anything is allocated (experiment/run_sizes.hpp). --out belongs to one
+// process (an exclusive lock); it must be empty, or hold a run of the same configuration (--resume), or a previous run
+// whose outputs --overwrite removes (experiment/outputs.hpp). Writes to
 // --out: config.json (the resolved configuration, a valid --config file), runs/<stem>.csv
 // (each run's rows as its episodes end), checkpoints/<stem>.ckpt (every --checkpoint_every
 // episodes and on Ctrl-C; --resume continues from them), policies/<stem>.pggpm (each run's
@@ -41,10 +41,10 @@
 #include <vector>
 
 #include "app_main.hpp"
+#include "cli_config.hpp"
 #include "environments.hpp"
-#include "json_config.hpp"
-#include "settings.hpp"
 
+#include "pggpm/experiment/pendulum.hpp"
 #include "pggpm/io/file.hpp"
 #include "pggpm/version.hpp"
 
@@ -56,16 +56,16 @@ extern "C" void on_sigint(int) { g_interrupted.store(true); }
 namespace {
 
 namespace experiment = pggpm::experiment;
-using pggpm::apps::ConfigBinder;
 using pggpm::apps::train_pendulum::Registered;
-using pggpm::apps::train_pendulum::Settings;
+using pggpm::experiment::ConfigBinder;
+using pggpm::experiment::Settings;
 namespace tp = pggpm::apps::train_pendulum;
 
-/// The environments, one line each: defaults (settings.hpp), training, fixed start, plot title.
+/// The environments, one line each: defaults (experiment/settings.hpp), training, fixed start, plot title.
 const Registered kEnvironments[] = {
-    {tp::kPendulumDefaults, tp::train_pendulum_env, tp::hanging_return, ""},
-    {tp::kLunarLanderDefaults, tp::train_lunar_lander, nullptr, "LunarLanderContinuous-v3"},
-    {tp::kMountainCarDefaults, tp::train_mountain_car, nullptr, "MountainCarContinuous-v0"},
+    {experiment::kPendulumDefaults, tp::train_pendulum_env, experiment::hanging_return, ""},
+    {experiment::kLunarLanderDefaults, tp::train_lunar_lander, nullptr, "LunarLanderContinuous-v3"},
+    {experiment::kMountainCarDefaults, tp::train_mountain_car, nullptr, "MountainCarContinuous-v0"},
 };
 
 /// "pendulum or lunar_lander": the registered names.
@@ -135,7 +135,7 @@ int train(int argc, char** argv) {
   app.add_flag("--overwrite", o.overwrite, "remove the previous run's outputs in --out first");
   // 1. the JSON file over the defaults, 2. the flags over the file.
   if (const auto path = pggpm::apps::find_config_path(argc, argv)) binder.apply_json_file(*path);
-  binder.add_cli_options(app);
+  pggpm::apps::add_cli_options(binder, app);
   CLI11_PARSE(app, argc, argv);
   if (s.env != env) {  // cannot happen: requested_env() read the same flag and file
     std::fprintf(stderr, "train_pendulum: invalid configuration: env '%s' differs from '%s'\n", s.env.c_str(),
@@ -143,7 +143,8 @@ int train(int argc, char** argv) {
     return pggpm::apps::kExitBadInput;
   }
   o.config_text = binder.to_json().dump(2) + "\n";
-  if (o.resume) o.config_text = tp::resumable_config_text(reg->defaults, o.out, o.config_text);  // older key names
+  if (o.resume)
+    o.config_text = experiment::resumable_config_text(reg->defaults, o.out, o.config_text);  // older key names
   return reg->train(s, o, plot, *reg);
 }
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Every configuration flag of train_pendulum (the options its --help lists in the
-// "Configuration" group, bound by apps/train_pendulum/settings.hpp) through a round trip:
+// "Configuration" group, bound by include/pggpm/experiment/settings.hpp) through a round trip:
 // set to a value other than its default on the command line, written as config.json
 // writes it (ConfigBinder::to_json().dump(2)), read back as --config reads it, and the
 // same value comes out. NaN, infinities where "inf" means nothing, and integers beyond
@@ -16,27 +16,28 @@
 #include <string>
 #include <vector>
 
-#include "settings.hpp"
+#include "cli_config.hpp"
+#include "pggpm/experiment/settings.hpp"
 
 #include "pggpm/io/file.hpp"
 
 namespace {
 
-using pggpm::apps::ConfigBinder;
-using pggpm::apps::train_pendulum::bind_all;
-using pggpm::apps::train_pendulum::kMountainCarDefaults;
-using pggpm::apps::train_pendulum::kPendulumDefaults;
-using pggpm::apps::train_pendulum::resumable_config_text;
-using pggpm::apps::train_pendulum::Settings;
+using pggpm::experiment::bind_all;
+using pggpm::experiment::ConfigBinder;
+using pggpm::experiment::kMountainCarDefaults;
+using pggpm::experiment::kPendulumDefaults;
+using pggpm::experiment::resumable_config_text;
+using pggpm::experiment::Settings;
 using Json = nlohmann::json;
 
 struct Bound {
   Settings settings;
   ConfigBinder binder;
   CLI::App app{"train_pendulum"};
-  explicit Bound(const pggpm::apps::train_pendulum::EnvDefaults& d = kPendulumDefaults) : settings(d) {
+  explicit Bound(const pggpm::experiment::EnvDefaults& d = kPendulumDefaults) : settings(d) {
     bind_all(binder, settings);
-    binder.add_cli_options(app);
+    pggpm::apps::add_cli_options(binder, app);
   }
   void parse(const std::vector<std::string>& args) {
     std::vector<const char*> argv{"train_pendulum"};
@@ -171,7 +172,7 @@ TEST(ConfigRoundTrip, RefusesWhatConfigJsonCouldNotRepeat) {
   EXPECT_THROW(b.binder.apply_json_text("{\"threshold\": null}"), std::invalid_argument);
 }
 
-// The older names (settings.hpp's bind_aliases): each, as a flag and as a JSON key, sets
+// The older names (experiment/settings.hpp's bind_aliases): each, as a flag and as a JSON key, sets
 // what its current name sets, to a value other than the default; config.json is written
 // with the current names only.
 TEST(ConfigRoundTrip, EveryAliasSetsItsSettingAsFlagAndAsJsonKey) {
@@ -219,7 +220,7 @@ TEST(ConfigRoundTrip, OldReleasesConfigJsonReadsAsTheCurrentDefaults) {
   const std::string dir = std::string(PGGPM_DATA_DIR) + "/reference/";
   const struct {
     const char* file;
-    const pggpm::apps::train_pendulum::EnvDefaults& defaults;
+    const pggpm::experiment::EnvDefaults& defaults;
   } cases[] = {{"config_before_split_pendulum.json", kPendulumDefaults},
                {"config_before_split_mountain_car.json", kMountainCarDefaults}};
   for (const auto& c : cases) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "json_config.hpp"
+#include "cli_config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -127,7 +127,7 @@ TEST(ConfigBinder, FlagsOverrideTheFileAndResolvedConfigRoundTrips) {
   CLI::App app;
   std::string unused;
   app.add_option("--config", unused);
-  b.binder.add_cli_options(app);
+  add_cli_options(b.binder, app);
   app.parse(argc, argv);
   EXPECT_EQ(b.cfg.horizon, 5);      // flag over file
   EXPECT_EQ(b.cfg.fraction, 0.25);  // file over default
@@ -154,7 +154,7 @@ TEST(ConfigBinder, FlagsOverrideTheFileAndResolvedConfigRoundTrips) {
 TEST(ConfigBinder, CliRejectsBadValuesNamingTheFlag) {
   Bound b;
   CLI::App app;
-  b.binder.add_cli_options(app);
+  add_cli_options(b.binder, app);
   const char* argv[] = {"app", "--mode", "z"};
   try {
     app.parse(3, argv);

@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// train_pendulum's configuration: every field of rl::LoopConfig it exposes, bound under
-// its own name as a flag, a JSON config key and a config.json entry (json_config.hpp).
-// Shared by the app and the JSON-config fuzz target (fuzz/fuzz_json_config.cpp).
+// An experiment's settings: the comparison (environment, algorithms, seeds, budget) and
+// every field of rl::LoopConfig, each bound under its own name (experiment/config_binder.hpp)
+// as a key of the JSON config, of config.json and of pggpm.train's dict (python/), and as a
+// flag of train_pendulum (apps/common/cli_config.hpp). Settings::spec() is what
+// experiment::run() takes. Also read by the JSON-config fuzz target (fuzz/fuzz_json_config.cpp).
 
 #include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "json_config.hpp"
-
+#include "pggpm/experiment/config_binder.hpp"
 #include "pggpm/experiment/run_spec.hpp"
 #include "pggpm/io/file.hpp"
 
@@ -19,7 +20,7 @@
 #include "pggpm/rl/presets.hpp"
 #include "pggpm/rl/training_loop.hpp"
 
-namespace pggpm::apps::train_pendulum {
+namespace pggpm::experiment {
 
 /// An environment's defaults: its --env name, its preset (rl/presets.hpp), seeds and
 /// budget, and the "good control" threshold of its summary.
@@ -45,10 +46,17 @@ inline constexpr EnvDefaults kLunarLanderDefaults{"lunar_lander", rl::lunar_land
 inline constexpr EnvDefaults kMountainCarDefaults{"mountain_car", rl::mountain_car_config,  "0-4", 1000000,
                                                   100000,         rl::kMountainCarThreshold};
 
+/// The defaults of the environment named `name` (one of the three above), or null.
+inline const EnvDefaults* find_env_defaults(const std::string& name) {
+  for (const EnvDefaults* d : {&kPendulumDefaults, &kLunarLanderDefaults, &kMountainCarDefaults})
+    if (name == d->name) return d;
+  return nullptr;
+}
+
 /// What one invocation runs. Defaults = the no-flag command on the environment of
 /// `defaults` (the paper's comparison on the pendulum).
 struct Settings {
-  /// The environment's name (apps/train_pendulum/main.cpp lists them).
+  /// The environment's name: an EnvDefaults::name (pendulum, lunar_lander, mountain_car).
   std::string env;
   /// "all": PGGPM, DDPG and DDPG at PGGPM's update ratio (ddpg_matched, labelled
   /// ddpg_r<updates.with_model.per_real_step>); "both": PGGPM and DDPG.
@@ -85,9 +93,9 @@ struct Settings {
   }
 
   /// The experiment these settings describe (resolve() first).
-  experiment::Spec spec() {
+  Spec spec() {
     resolve();
-    experiment::Spec spec;
+    Spec spec;
     spec.env = env;
     spec.loop = loop;
     spec.algo = algo;
@@ -313,4 +321,4 @@ inline std::string resumable_config_text(const EnvDefaults& defaults, const std:
   return text;  // a different configuration: prepare_directory() names the difference
 }
 
-}  // namespace pggpm::apps::train_pendulum
+}  // namespace pggpm::experiment

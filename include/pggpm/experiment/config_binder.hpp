@@ -1,33 +1,28 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// One flat table of named settings shared by a JSON config file, the command line and the
-// resolved-config output:
+// One flat table of named settings shared by a JSON config file, a front end's own syntax
+// (train_pendulum's flags, Python's dict) and the resolved-config output:
 //
 //   ConfigBinder b;
 //   b.bind("horizon", cfg.rollout.horizon, "model steps per branch (k)");
 //   b.bind_enum("fit_mode", cfg.fit_mode, {{"incremental", kIncremental}, {"rebuild", kRebuild}}, "...");
 //   b.apply_json_file(path);          // 1. the file (if any) over the defaults
-//   b.add_cli_options(app);            // 2. flags --horizon ... over the file (CLI11 parses
-//   app.parse(argc, argv);             //    into the same variables, so only given flags win)
+//   add_cli_options(b, app);           // 2. a front end over the file (apps/common/cli_config.hpp:
+//   app.parse(argc, argv);             //    CLI11 parses into the same variables, fields()' targets)
 //   b.to_json()                        // 3. the resolved configuration
 //
 // JSON keys are the flag names without "--". alias() keeps an older name working as a
-// documented alias of a setting (a flag of its own, listed under "Aliases", and a JSON key
-// that config.json files of earlier releases hold): it sets the same variable, optionally
-// through a value map (a bool that became an enum), and naming both is an error. to_json()
-// writes the current names only. Unknown keys, wrong types (a string for a
-// number, a fraction for an integer, an out-of-range integer, a non-boolean for a bool,
-// an unknown enum name) and malformed files are errors naming the key (std::invalid_argument);
-// NaN, infinities (unless bound with allow_infinity) and integers beyond their type are
-// refused on the command line too (CLI11's ValidationError naming the flag), so every
-// value accepted is one config.json repeats.
-// find_config_path() extracts "--config FILE" / "--config=FILE" before CLI11 runs.
+// documented alias of a setting (a key that config.json files of earlier releases hold, and
+// a flag of its own): it sets the same variable, optionally through a value map (a bool
+// that became an enum), and naming both is an error. to_json() writes the current names
+// only. Unknown keys, wrong types (a string for a number, a fraction for an integer, an
+// out-of-range integer, a non-boolean for a bool, an unknown enum name) and malformed
+// files are errors naming the key (std::invalid_argument); NaN and infinities (unless bound
+// with allow_infinity) are refused, so every value accepted is one config.json repeats.
+// The settings of train_pendulum and pggpm.train are bound by experiment/settings.hpp.
 
-#include <CLI/CLI.hpp>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -35,57 +30,16 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "pggpm/experiment/json.hpp"
 
-namespace pggpm::apps {
-
-/// Infinities as "inf"/"-inf" (which bind() reads back), NaN as null.
-using experiment::json_number;
-
-/// A CLI11 check for what CLI11 2.1's own conversion lets through: an integer beyond
-/// the range of T (which it saturates: 99999999999999999999 became INT64_MAX), and NaN
-/// or, unless `allow_infinity`, an infinity for a floating-point T (which config.json
-/// could not repeat). T may be a vector: each element is checked.
-namespace detail {
-template <class T>
-struct element {
-  using type = T;
-};
-template <class T>
-struct element<std::vector<T>> {
-  using type = T;
-};
-}  // namespace detail
-
-template <class T>
-CLI::Validator strict_number(bool allow_infinity = false) {
-  using E = typename detail::element<T>::type;
-  return CLI::Validator(
-      [allow_infinity](std::string& given) -> std::string {
-        (void)allow_infinity;  // read only when E is a floating-point type
-        const char* text = given.c_str();
-        char* end = nullptr;
-        errno = 0;
-        if constexpr (std::is_integral_v<E> && !std::is_same_v<E, bool>) {
-          if constexpr (std::is_signed_v<E>) (void)std::strtoll(text, &end, 10);
-          else (void)std::strtoull(text, &end, 10);
-          if (end != text && errno == ERANGE) return given + " is out of range";
-        } else if constexpr (std::is_floating_point_v<E>) {
-          const double v = std::strtod(text, &end);
-          if (end != text && std::isnan(v)) return "NaN is not a value";
-          if (end != text && std::isinf(v) && !allow_infinity) return given + " is not a finite number";
-        }
-        return std::string();
-      },
-      "", "strict_number");
-}
+namespace pggpm::experiment {
 
 class ConfigBinder {
  public:
@@ -105,14 +59,8 @@ class ConfigBinder {
       if constexpr (std::is_floating_point_v<T>) return json_number(static_cast<double>(value));
       else return Json(value);
     };
-    f.add_cli = [&value, allow_infinity](CLI::App& app, const std::string& flag, const std::string& text) {
-      if constexpr (std::is_same_v<T, bool>) {
-        (void)allow_infinity;  // no numeric check for a bool
-        return app.add_option("--" + flag, value, text + " (true/false)")->capture_default_str();
-      } else {
-        return app.add_option("--" + flag, value, text)->capture_default_str()->check(strict_number<T>(allow_infinity));
-      }
-    };
+    f.target = &value;
+    f.allow_infinity = allow_infinity;
     add(std::move(f));
   }
 
@@ -120,7 +68,7 @@ class ConfigBinder {
   template <class E>
   void bind_enum(const std::string& name, E& value, const std::vector<std::pair<std::string, E>>& names,
                  const std::string& help) {
-    // The name → value and value → name lookups the JSON and CLI sides share.
+    // The name → value and value → name lookups the JSON side and front ends share.
     const auto set_from = [&value, names](const std::string& given) {
       for (const auto& [s, e] : names)
         if (s == given) return value = e, true;
@@ -144,19 +92,9 @@ class ConfigBinder {
       const auto s = current_name();
       return s ? Json(*s) : Json(nullptr);
     };
-    f.add_cli = [names, set_from, current_name](CLI::App& app, const std::string& flag, const std::string& text) {
-      return app
-          .add_option_function<std::string>(
-              "--" + flag,
-              [flag, names, set_from](const std::string& given) {
-                if (!set_from(given))
-                  throw CLI::ValidationError("--" + flag,
-                                             "unknown value '" + given + "' (expected " + joined(names) + ")");
-              },
-              text + " (" + joined(names) + ")")
-          ->type_name("NAME")
-          ->default_str(current_name().value_or(""));
-    };
+    std::vector<std::string> accepted;
+    for (const auto& n : names) accepted.push_back(n.first);
+    f.target = EnumTarget{std::move(accepted), set_from, current_name};
     add(std::move(f));
   }
 
@@ -248,36 +186,6 @@ class ConfigBinder {
     }
   }
 
-  /// Adds one CLI11 option per bound name ("--name"), writing into the same variables, and
-  /// one per alias (group `alias_group`; giving an alias and its setting is an error).
-  void add_cli_options(CLI::App& app, const std::string& group = "Configuration",
-                       const std::string& alias_group = "Aliases (older names, still accepted)") const {
-    for (const Field& f : fields_) f.add_cli(app, f.name, f.help)->group(group);
-    for (const std::string& old_name : alias_order_) {
-      const Alias& a = aliases_.at(old_name);
-      const Field& f = fields_[index_.at(a.name)];
-      CLI::Option* o = nullptr;
-      if (a.values.empty()) {
-        o = f.add_cli(app, old_name, "alias of --" + a.name);
-      } else {
-        std::string accepted;
-        for (const auto& [from, to] : a.values)
-          accepted += (accepted.empty() ? "" : ", ") + scalar_text(from) + " = " + scalar_text(to);
-        o = app.add_option_function<std::string>(
-                   "--" + old_name,
-                   [old_name, &a, &f](const std::string& given) {
-                     for (const auto& [from, to] : a.values)
-                       if (scalar_text(from) == given) return f.from_json(to);
-                     throw CLI::ValidationError("--" + old_name, "unknown value '" + given + "' (" + old_name +
-                                                                     " is an older name of --" + a.name + ")");
-                   },
-                   "alias of --" + a.name + " (" + accepted + ")")
-                ->type_name("VALUE");
-      }
-      o->group(alias_group)->excludes(app.get_option("--" + a.name));
-    }
-  }
-
   /// The current values, in binding order (nlohmann's object sorts keys on output).
   Json to_json() const {
     Json j = Json::object();
@@ -291,13 +199,24 @@ class ConfigBinder {
     return out;
   }
 
- private:
+  /// A bound enum as a front end sees it: the accepted names, and the setter and getter
+  /// by name that the JSON side uses too.
+  struct EnumTarget {
+    std::vector<std::string> names;
+    std::function<bool(const std::string&)> set;  ///< false: not one of `names`
+    std::function<std::optional<std::string>()> current;
+  };
+  /// The variable a setting writes, typed, for front ends that parse their own syntax
+  /// (train_pendulum's flags: apps/common/cli_config.hpp).
+  using Target = std::variant<bool*, int*, unsigned*, long*, long long*, unsigned long*, unsigned long long*, double*,
+                              std::string*, std::vector<int>*, std::vector<double>*, EnumTarget>;
+
   struct Field {
     std::string name, help;
+    Target target;
+    bool allow_infinity = false;  ///< a floating-point target accepts ±inf
     std::function<void(const Json&)> from_json;
     std::function<Json()> to_json;
-    /// Adds the option "--<flag>" with help `text`, writing into the field.
-    std::function<CLI::Option*(CLI::App&, const std::string& flag, const std::string& text)> add_cli;
   };
 
   struct Alias {
@@ -305,6 +224,17 @@ class ConfigBinder {
     std::vector<std::pair<Json, Json>> values;  ///< old value → new value (empty: the same values)
   };
 
+  /// Every setting, in binding order.
+  const std::vector<Field>& fields() const { return fields_; }
+  /// The setting bound as `name` (std::out_of_range if none).
+  const Field& field(const std::string& name) const { return fields_.at(index_.at(name)); }
+  /// The alias `old_name` (std::out_of_range if none).
+  const Alias& alias_of(const std::string& old_name) const { return aliases_.at(old_name); }
+
+  /// A JSON scalar as a command line gives it: true, 3, name (strings unquoted).
+  static std::string scalar_text(const Json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); }
+
+ private:
   /// An alias's value as its setting reads it.
   static Json translate(const std::string& old_name, const Alias& a, const Json& given) {
     if (a.values.empty()) return given;
@@ -315,9 +245,6 @@ class ConfigBinder {
     throw std::invalid_argument("config key '" + old_name + "' (an older name of '" + a.name + "'): expected " +
                                 accepted + ", got " + given.dump());
   }
-
-  /// A JSON scalar as a command line gives it: true, 3, name (strings unquoted).
-  static std::string scalar_text(const Json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); }
 
   void add(Field f) {
     if (index_.count(f.name)) throw std::logic_error("config key '" + f.name + "' bound twice");
@@ -402,23 +329,4 @@ class ConfigBinder {
   std::vector<std::string> alias_order_;
 };
 
-/// "--config FILE" or "--config=FILE" in argv (the last one wins), if present.
-inline std::optional<std::string> find_config_path(int argc, const char* const* argv,
-                                                   const std::string& flag = "--config",
-                                                   const std::string& what = "a file name") {
-  std::optional<std::string> path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == flag) {
-      if (i + 1 >= argc) throw std::invalid_argument(flag + " needs " + what);
-      path = argv[++i];
-    } else if (a.rfind(flag + "=", 0) == 0) {
-      path = a.substr(flag.size() + 1);
-    } else if (a == "--") {
-      break;
-    }
-  }
-  return path;
-}
-
-}  // namespace pggpm::apps
+}  // namespace pggpm::experiment
