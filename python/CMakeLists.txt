@@ -9,8 +9,12 @@ endif()
 find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE
-  src/module.cpp src/envs.cpp src/gp.cpp src/transition_reward_gp.cpp src/policy.cpp)
-target_link_libraries(_core PRIVATE pggpm::pggpm Python::NumPy)
+  src/module.cpp src/envs.cpp src/gp.cpp src/transition_reward_gp.cpp src/policy.cpp
+  src/train.cpp src/train_pendulum.cpp src/train_mountain_car.cpp src/train_lunar_lander.cpp)
+# pggpm.train's training loops: the library's compiled copies (src/prebuilt/), position
+# independent to go into the module.
+set_target_properties(pggpm_prebuilt_loops PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(_core PRIVATE pggpm::pggpm pggpm::prebuilt_loops Python::NumPy)
 # The same code generation as the C++ build (GP predictions agree bit for bit with it).
 if(PGGPM_NATIVE)
   target_compile_options(_core PRIVATE -march=native)

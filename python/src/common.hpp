@@ -88,5 +88,6 @@ void bind_vector_envs(nb::module_& m);
 void bind_gp(nb::module_& m);
 void bind_transition_reward_gp(nb::module_& m);
 void bind_policy(nb::module_& m);
+void bind_train(nb::module_& m);  // train.cpp
 
 }  // namespace pggpm::python

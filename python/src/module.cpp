@@ -10,7 +10,7 @@
 
 NB_MODULE(_core, m) {
   namespace nb = nanobind;
-  m.doc() = "pggpm's C++ core: environments, the sparse online GP, frozen policies";
+  m.doc() = "pggpm's C++ core: environments, the sparse online GP, frozen policies, the experiment";
   m.attr("__version__") = pggpm::version_string();
   if (_import_array() < 0) throw nb::python_error();
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
@@ -25,4 +25,5 @@ NB_MODULE(_core, m) {
   pggpm::python::bind_gp(m);
   pggpm::python::bind_transition_reward_gp(m);
   pggpm::python::bind_policy(m);
+  pggpm::python::bind_train(m);
 }

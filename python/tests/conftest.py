@@ -24,3 +24,20 @@ def cpp_reference():
         result = subprocess.run([str(path), *map(str, args)], capture_output=True, text=True)
         assert result.returncode == 0, result.stderr
     return run
+
+
+@pytest.fixture(scope="session")
+def train_pendulum():
+    """The C++ app (built by the test preset, as the reference program), which pggpm.train
+    must match row for row."""
+    path = pathlib.Path(os.environ.get("PGGPM_TRAIN_PENDULUM",
+                                       REPO / "build/test/apps/train_pendulum/train_pendulum"))
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: build it with `cmake --build --preset test --target train_pendulum` "
+                    f"(tools/test.sh does) or set PGGPM_TRAIN_PENDULUM")
+
+    def run(*args):
+        result = subprocess.run([str(path), *map(str, args)], capture_output=True, text=True)
+        assert result.returncode == 0, result.stderr
+        return result
+    return run

@@ -2,6 +2,9 @@
 """Bad input from Python raises TypeError or ValueError with a message that names the
 problem, never crashes, and leaves the object usable. One row per case."""
 
+import os
+import tempfile
+
 import gymnasium
 import numpy as np
 import pytest
@@ -18,6 +21,27 @@ def pendulum():
 
 def gp():
     return pggpm.SparseOnlineGP(3, 1, 3, length_scales=1.0, budget=20)
+
+
+def train(config, **options):
+    """pggpm.train into a fresh directory (refused before anything is written)."""
+    out = options.pop("out", os.path.join(tempfile.mkdtemp(), "out"))
+    return pggpm.train(config, out=out, progress=False, **options)
+
+
+def finished():
+    """A directory holding a finished run (one DDPG episode)."""
+    out = os.path.join(tempfile.mkdtemp(), "run")
+    pggpm.train({"algo": "ddpg", "seeds": "0", "episodes": 1}, out=out, progress=False)
+    return out
+
+
+def occupied():
+    """A directory holding a file that is not a run's."""
+    out = tempfile.mkdtemp()
+    with open(os.path.join(out, "notes.txt"), "w") as f:
+        f.write("mine")
+    return out
 
 
 # (name, call, exception, message pattern)
@@ -59,6 +83,23 @@ CASES = [
     ("GP record of a policy's type", lambda: pggpm.FrozenPolicy.load(gp().save()), ValueError, "not a policy"),
     ("hyper-parameters of one point", lambda: pggpm.fit_hyperparameters(np.zeros((1, 4)), np.zeros((1, 3))),
      ValueError, "at least 2"),
+    ("train: unknown key", lambda: train({"horizn": 3}), ValueError, "unknown key 'horizn'"),
+    ("train: fraction for an integer", lambda: train({"episodes": 2.5}), ValueError, "'episodes': expected an integer"),
+    ("train: string for a number", lambda: train({"gamma": "high"}), ValueError, "'gamma': expected a number"),
+    ("train: NaN", lambda: train({"gamma": float("nan")}), ValueError, "'gamma': NaN"),
+    ("train: unknown environment", lambda: train({"env": "cartpole"}), ValueError, "unknown environment 'cartpole'"),
+    ("train: unknown enum name", lambda: train({"exploration.noise": "pink"}), ValueError, "gaussian|ou"),
+    ("train: a value out of range", lambda: train({"gamma": 2.0}), ValueError, "gamma"),
+    ("train: config not a dict", lambda: train([("episodes", 2)]), TypeError, "dict"),
+    ("train: a key not a string", lambda: train({1: 2}), TypeError, "strings"),
+    ("train: negative jobs", lambda: train({}, jobs=-1), ValueError, "jobs"),
+    ("train: progress not callable", lambda: pggpm.train({}, out=tempfile.mkdtemp(), progress=3), TypeError,
+     "progress"),
+    ("train: an occupied directory", lambda: train({"episodes": 1}, out=occupied()), ValueError, "is not empty"),
+    ("train: resume with another configuration",
+     lambda: train({"algo": "ddpg", "seeds": "0", "episodes": 2}, out=finished(), resume=True), ValueError,
+     "different configuration"),
+    ("train: resume and overwrite", lambda: train({}, resume=True, overwrite=True), ValueError, "exclude"),
 ]
 
 @pytest.mark.parametrize("name,call,exception,pattern", CASES, ids=[c[0] for c in CASES])

@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pggpm::experiment {
 namespace {
@@ -77,6 +79,20 @@ TEST(Progress, LiveLineIsRedrawnInPlace) {
   EXPECT_NE(out.find("\r" + format_progress(state("a", 2))), std::string::npos);
   EXPECT_EQ(out.substr(out.size() - 7), "a done\n");
   std::fclose(f);
+}
+
+TEST(Progress, ASinkGetsTheLiveLineOfEveryRunAndTheLinesThatStay) {
+  std::vector<std::pair<std::string, bool>> lines;
+  ProgressPrinter printer([&lines](const std::string& text, bool final) { lines.emplace_back(text, final); });
+  EXPECT_TRUE(printer.live());
+  printer.update(state("a", 1));
+  printer.update(state("b", 1));
+  printer.finish("a", "a done");
+  printer.message("note");
+  const std::string a1 = format_progress(state("a", 1)), b1 = format_progress(state("b", 1));
+  const std::vector<std::pair<std::string, bool>> expected = {{a1, false}, {a1 + " | " + b1, false}, {"a done", true},
+                                                              {b1, false}, {"note", true},           {b1, false}};
+  EXPECT_EQ(lines, expected);
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 // in place with '\r' showing every active run (with one job: one live line per run); a
 // run's final line is printed permanently when it finishes. Otherwise (a file, a pipe,
 // CI logs) one plain line per reported episode. Thread-safe; the output stream is the
-// caller's (stderr by default).
+// caller's (stderr by default), or a function that draws the lines itself (a sink:
+// pggpm.train's display in a terminal or a notebook, python/pggpm/progress.py).
 
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -68,9 +70,16 @@ inline std::string format_progress(const ProgressState& p) {
 
 class ProgressPrinter {
  public:
+  /// Receives the lines instead of a stream: the live status of every active run (one
+  /// line, to be redrawn in place) with `final` false; a finished run's line and messages,
+  /// to be kept, with `final` true. Called under the printer's lock, from the runs' threads.
+  using Sink = std::function<void(const std::string& text, bool final)>;
+
   /// `live` defaults to whether `out` is a terminal.
   explicit ProgressPrinter(std::FILE* out = stderr, int live = -1)
       : out_(out), live_(live < 0 ? ::isatty(::fileno(out)) != 0 : live != 0) {}
+  /// Every line to `sink` (live).
+  explicit ProgressPrinter(Sink sink) : out_(nullptr), live_(true), sink_(std::move(sink)) {}
 
   bool live() const { return live_; }
 
@@ -94,22 +103,21 @@ class ProgressPrinter {
     std::lock_guard<std::mutex> lock(mutex_);
     active_.erase(run);
     if (live_) clear_line();
-    std::fprintf(out_, "%s\n", final_text.c_str());
+    put(final_text);
     if (live_) redraw();
-    std::fflush(out_);
   }
 
   /// A plain message (clears the live line first).
   void message(const std::string& text) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (live_) clear_line();
-    std::fprintf(out_, "%s\n", text.c_str());
+    put(text);
     if (live_) redraw();
-    std::fflush(out_);
   }
 
  private:
   void clear_line() {
+    if (sink_) return;  // the sink redraws its own line
     if (width_ > 0) std::fprintf(out_, "\r%*s\r", static_cast<int>(width_), "");
     width_ = 0;
   }
@@ -117,14 +125,23 @@ class ProgressPrinter {
     if (active_.empty()) return;
     std::string line;
     for (const auto& [run, text] : active_) line += (line.empty() ? "" : " | ") + text;
+    if (sink_) return sink_(line, false);
     clear_line();
     std::fprintf(out_, "\r%s", line.c_str());
     width_ = line.size();
     std::fflush(out_);
   }
 
+  /// A line that stays.
+  void put(const std::string& text) {
+    if (sink_) return sink_(text, true);
+    std::fprintf(out_, "%s\n", text.c_str());
+    std::fflush(out_);
+  }
+
   std::FILE* out_;
   bool live_;
+  Sink sink_;
   std::mutex mutex_;
   std::map<std::string, std::string> active_;
   std::size_t width_ = 0;

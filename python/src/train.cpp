@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: MIT
+// pggpm._core.train: the library's experiment (experiment/run.hpp) from a configuration in
+// config.json's keys (experiment/settings.hpp), as train_pendulum runs it from its flags:
+// the same run directory, CSVs, checkpoints, summary.json and resume. python/pggpm/train.py
+// turns the caller's dict into the JSON text and the progress into a display.
+
+#include <nanobind/stl/string.h>
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "common.hpp"
+#include "train.hpp"
+
+namespace pggpm::python {
+
+namespace {
+
+/// The configuration's "env" (default: the pendulum's), read before binding because the
+/// defaults of every other key depend on it.
+const experiment::EnvDefaults& env_defaults(const std::string& config_json) {
+  std::string env = experiment::kPendulumDefaults.name;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(config_json);
+    if (j.is_object() && j.contains("env")) {
+      if (!j["env"].is_string()) throw nb::value_error("config key 'env': expected a string");
+      env = j["env"].get<std::string>();
+    }
+  } catch (const nlohmann::json::exception&) {
+    // apply_json_text() names what is wrong with the text
+  }
+  const experiment::EnvDefaults* d = experiment::find_env_defaults(env);
+  if (!d)
+    throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) +
+                           "' (expected pendulum, lunar_lander or mountain_car)")
+                              .c_str());
+  return *d;
+}
+
+nb::dict train(const std::string& config_json, const std::string& out, unsigned jobs, int checkpoint_every, bool resume,
+               bool overwrite, nb::object progress) {
+  const experiment::EnvDefaults& defaults = env_defaults(config_json);
+  experiment::Settings s(defaults);
+  experiment::ConfigBinder binder;
+  bind_all(binder, s);
+  try {
+    binder.apply_json_text(config_json, "config");
+  } catch (const std::invalid_argument& e) {
+    throw nb::value_error(e.what());
+  }
+  TrainCall call;
+  experiment::Options& o = call.options;
+  o.out = out;
+  o.jobs = jobs;
+  o.checkpoint_every = checkpoint_every;
+  o.resume = resume;
+  o.overwrite = overwrite;
+  o.program = "pggpm.train";
+  o.config_text = binder.to_json().dump(2) + "\n";
+  if (resume) o.config_text = experiment::resumable_config_text(defaults, out, o.config_text);
+  call.progress = std::move(progress);
+  const std::string env = defaults.name;
+  TrainOutcome outcome = env == "pendulum"       ? train_pendulum(s, call)
+                         : env == "mountain_car" ? train_mountain_car(s, call)
+                                                 : train_lunar_lander(s, call);
+  const experiment::Result& r = outcome.result;
+  std::string failed;
+  for (const std::string& f : r.failed) failed += "\n  " + f;
+  if (outcome.interrupted_by_user) {
+    PyErr_SetString(
+        PyExc_KeyboardInterrupt,
+        ("pggpm.train: interrupted; the runs are checkpointed: continue with resume=True, out='" + out + "'").c_str());
+    throw nb::python_error();
+  }
+  if (r.interrupted) throw std::runtime_error("pggpm.train: the runs were stopped before they finished");
+  if (!r.summary) throw std::runtime_error("pggpm.train: every run failed:" + failed);
+  nlohmann::json j = experiment::comparison_json(*r.summary, r.agent, r.matched, r.total_wall_seconds, r.jobs);
+  j["failed"] = r.failed;
+  j["out"] = out;
+  return nb::cast<nb::dict>(nb::module_::import_("json").attr("loads")(j.dump()));
+}
+
+}  // namespace
+
+void bind_train(nb::module_& m) {
+  m.def("train", &train, nb::arg("config_json"), nb::arg("out"), nb::arg("jobs"), nb::arg("checkpoint_every"),
+        nb::arg("resume"), nb::arg("overwrite"), nb::arg("progress").none(),
+        "Runs the experiment configured by `config_json` (config.json's keys) into `out`; returns its summary.");
+}
+
+}  // namespace pggpm::python
