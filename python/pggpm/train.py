@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import json
 import math
-import operator
 import os
 
-from . import _core
+from . import _arrays, _core
 from .progress import Display
 
 
@@ -65,15 +64,8 @@ def train(config=None, *, out, jobs: int = 0, checkpoint_every: int = 0, resume:
     text = config_text(config)
     if not isinstance(out, (str, os.PathLike)):
         raise TypeError(f"out must be a path, got {type(out).__name__}")
-    for name, value in (("jobs", jobs), ("checkpoint_every", checkpoint_every)):
-        if isinstance(value, bool):
-            raise TypeError(f"{name} must be an integer, got bool")
-        try:
-            value = operator.index(value)
-        except TypeError:
-            raise TypeError(f"{name} must be an integer, got {type(value).__name__}") from None
-        if value < 0 or value > 2**31 - 1:
-            raise ValueError(f"{name} must be in [0, 2147483647], got {value}")
+    jobs = _arrays.positive_int(jobs, "jobs", low=0)
+    checkpoint_every = _arrays.positive_int(checkpoint_every, "checkpoint_every", low=0)
     for name, value in (("resume", resume), ("overwrite", overwrite)):
         if not isinstance(value, bool):
             raise TypeError(f"{name} must be True or False, got {type(value).__name__}")
@@ -85,8 +77,7 @@ def train(config=None, *, out, jobs: int = 0, checkpoint_every: int = 0, resume:
             raise TypeError(f"progress must be True, False or a callable (text, final), got {type(progress).__name__}")
         display = progress
     try:
-        return _core.train(text, os.fspath(out), operator.index(jobs), operator.index(checkpoint_every), resume,
-                           overwrite, display)
+        return _core.train(text, os.fspath(out), jobs, checkpoint_every, resume, overwrite, display)
     finally:
         if isinstance(display, Display):
             display.close()
