@@ -6,6 +6,7 @@
 
 #include <nanobind/stl/string.h>
 
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -17,10 +18,31 @@ namespace pggpm::python {
 
 namespace {
 
-/// The configuration's "env" (default: the pendulum's), read before binding because the
-/// defaults of every other key depend on it.
-const experiment::EnvDefaults& env_defaults(const std::string& config_json) {
-  std::string env = experiment::kPendulumDefaults.name;
+/// The environments pggpm.train runs, one line each: defaults (experiment/settings.hpp) and
+/// the instantiation of train_on.hpp for them (train_<env>.cpp).
+struct Registered {
+  const experiment::EnvDefaults& defaults;
+  TrainOutcome (*train)(experiment::Settings&, TrainCall&);
+};
+const Registered kEnvironments[] = {
+    {experiment::kPendulumDefaults, train_pendulum},
+    {experiment::kLunarLanderDefaults, train_lunar_lander},
+    {experiment::kMountainCarDefaults, train_mountain_car},
+};
+
+/// "pendulum, lunar_lander or mountain_car": the registered names.
+std::string known_envs() {
+  std::string out;
+  const std::size_t n = std::size(kEnvironments);
+  for (std::size_t i = 0; i < n; ++i)
+    out += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + kEnvironments[i].defaults.name;
+  return out;
+}
+
+/// The configuration's "env" (default: the first registered), read before binding because
+/// the defaults of every other key depend on it.
+const Registered& requested_env(const std::string& config_json) {
+  std::string env = kEnvironments[0].defaults.name;
   try {
     const nlohmann::json j = nlohmann::json::parse(config_json);
     if (j.is_object() && j.contains("env")) {
@@ -30,17 +52,17 @@ const experiment::EnvDefaults& env_defaults(const std::string& config_json) {
   } catch (const nlohmann::json::exception&) {
     // apply_json_text() names what is wrong with the text
   }
-  const experiment::EnvDefaults* d = experiment::find_env_defaults(env);
-  if (!d)
-    throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) +
-                           "' (expected pendulum, lunar_lander or mountain_car)")
-                              .c_str());
-  return *d;
+  for (const Registered& r : kEnvironments)
+    if (env == r.defaults.name) return r;
+  throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) +
+                         "' (expected " + known_envs() + ")")
+                            .c_str());
 }
 
 nb::dict train(const std::string& config_json, const std::string& out, unsigned jobs, int checkpoint_every, bool resume,
                bool overwrite, nb::object progress) {
-  const experiment::EnvDefaults& defaults = env_defaults(config_json);
+  const Registered& environment = requested_env(config_json);
+  const experiment::EnvDefaults& defaults = environment.defaults;
   experiment::Settings s(defaults);
   experiment::ConfigBinder binder;
   bind_all(binder, s);
@@ -60,10 +82,7 @@ nb::dict train(const std::string& config_json, const std::string& out, unsigned 
   o.config_text = binder.to_json().dump(2) + "\n";
   if (resume) o.config_text = experiment::resumable_config_text(defaults, out, o.config_text);
   call.progress = std::move(progress);
-  const std::string env = defaults.name;
-  TrainOutcome outcome = env == "pendulum"       ? train_pendulum(s, call)
-                         : env == "mountain_car" ? train_mountain_car(s, call)
-                                                 : train_lunar_lander(s, call);
+  TrainOutcome outcome = environment.train(s, call);
   const experiment::Result& r = outcome.result;
   std::string failed;
   for (const std::string& f : r.failed) failed += "\n  " + f;

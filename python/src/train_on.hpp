@@ -6,10 +6,8 @@
 #include <chrono>
 #include <exception>
 #include <future>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <utility>
 
 #include <nanobind/stl/string.h>

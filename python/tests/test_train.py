@@ -7,6 +7,7 @@ import csv
 import json
 import os
 import signal
+import threading
 
 import pytest
 
@@ -92,18 +93,28 @@ def test_a_run_stopped_by_the_callable_resumes_to_the_same_rows(trained, tmp_pat
     assert rows(stopped) == pggpm_rows
 
 
-def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_path):
+def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_path, request):
     out, _, _ = trained
     config = dict(CONFIG, algo="pggpm")
     stopped = tmp_path / "interrupted"
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    handled = threading.Event()
 
-    def ctrl_c_during_the_first_episode(text, final):
-        if "ep 1/2" in text:
-            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C: Python raises it on the main thread
+    def on_sigint(signum, frame):
+        handled.set()
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
+
+    def ctrl_c_after_the_first_episode(text, final):
+        if "ep 1/2" in text and not handled.is_set():
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C: Python handles it on the main thread
+            # Until the main thread has run the handler (it then asks the runs to stop before
+            # this callable returns), so the stop comes after episode 1, not at a time chance picks.
+            assert handled.wait(timeout=60)
 
     with pytest.raises(KeyboardInterrupt, match="resume=True"):
-        pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_during_the_first_episode)
+        pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_after_the_first_episode)
     assert (stopped / "checkpoints/pggpm-seed0.ckpt").is_file()
     pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, resume=True, progress=False)
     assert rows(stopped) == [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
