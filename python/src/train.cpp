@@ -54,8 +54,8 @@ const Registered& requested_env(const std::string& config_json) {
   }
   for (const Registered& r : kEnvironments)
     if (env == r.defaults.name) return r;
-  throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) +
-                         "' (expected " + known_envs() + ")")
+  throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) + "' (expected " +
+                         known_envs() + ")")
                             .c_str());
 }
 
