@@ -86,10 +86,10 @@ nb::dict train(const std::string& config_json, const std::string& out, unsigned 
   const experiment::Result& r = outcome.result;
   std::string failed;
   for (const std::string& f : r.failed) failed += "\n  " + f;
-  if (outcome.interrupted_by_user) {
-    PyErr_SetString(
-        PyExc_KeyboardInterrupt,
-        ("pggpm.train: interrupted; the runs are checkpointed: continue with resume=True, out='" + out + "'").c_str());
+  if (outcome.interrupted_by_user) {  // Ctrl-C stops the caller's script too, as Python's own code would
+    const std::string what = r.interrupted ? "the runs are checkpointed: continue with resume=True, out='" + out + "'"
+                                           : "every run had finished its last episode: out='" + out + "' is complete";
+    PyErr_SetString(PyExc_KeyboardInterrupt, ("pggpm.train: interrupted; " + what).c_str());
     throw nb::python_error();
   }
   if (r.interrupted) throw std::runtime_error("pggpm.train: the runs were stopped before they finished");

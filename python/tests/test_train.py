@@ -93,10 +93,11 @@ def test_a_run_stopped_by_the_callable_resumes_to_the_same_rows(trained, tmp_pat
     assert rows(stopped) == pggpm_rows
 
 
-def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_path, request):
-    out, _, _ = trained
-    config = dict(CONFIG, algo="pggpm")
-    stopped = tmp_path / "interrupted"
+@pytest.fixture
+def ctrl_c_after():
+    """ctrl_c_after(text) is a progress callable that presses Ctrl-C once, on the first line
+    containing `text`, and returns only when the main thread has handled it (and so has asked
+    the runs to stop): the stop comes at that line, not at a time chance picks."""
     handled = threading.Event()
 
     def on_sigint(signum, frame):
@@ -104,20 +105,38 @@ def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_p
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGINT, on_sigint)
-    request.addfinalizer(lambda: signal.signal(signal.SIGINT, previous))
 
-    def ctrl_c_after_the_first_episode(text, final):
-        if "ep 1/2" in text and not handled.is_set():
-            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C: Python handles it on the main thread
-            # Until the main thread has run the handler (it then asks the runs to stop before
-            # this callable returns), so the stop comes after episode 1, not at a time chance picks.
-            assert handled.wait(timeout=60)
+    def make(text):
+        def progress(line, final):
+            if text in line and not handled.is_set():
+                os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C: Python handles it on the main thread
+                assert handled.wait(timeout=60)
+        return progress
 
+    yield make
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_path, ctrl_c_after):
+    out, _, _ = trained
+    config = dict(CONFIG, algo="pggpm")
+    stopped = tmp_path / "interrupted"
     with pytest.raises(KeyboardInterrupt, match="resume=True"):
-        pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_after_the_first_episode)
+        pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 1/2"))
     assert (stopped / "checkpoints/pggpm-seed0.ckpt").is_file()
     pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, resume=True, progress=False)
     assert rows(stopped) == [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
+
+
+def test_ctrl_c_after_the_last_episode_says_the_outputs_are_complete(trained, tmp_path, ctrl_c_after):
+    out, _, _ = trained
+    config = dict(CONFIG, algo="pggpm")
+    late = tmp_path / "late"
+    with pytest.raises(KeyboardInterrupt, match="is complete"):
+        pggpm.train(config, out=late, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 2/2"))
+    assert not (late / "checkpoints/pggpm-seed0.ckpt").exists()
+    assert (late / "policies/pggpm-seed0.pggpm").is_file()
+    assert rows(late) == [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
 
 
 def test_defaults_and_infinities_round_trip(tmp_path):
