@@ -24,7 +24,9 @@
 #               times) must be byte-identical
 #   -DMODE=old_checkpoint -DEXE=... -DOUT=... -DREF=<data/reference/records/train_pendulum>
 #               the checkpoints an earlier commit wrote (REF/interrupted, README.md there)
-#               resume to the results of its uninterrupted run (REF/full)
+#               resume to the results of its uninterrupted run (REF/full): bit for bit
+#               where the same flags' uninterrupted run reproduces REF/full, elsewhere
+#               (another CPU's -march=native) the checkpointed rows and the counts
 #   -DMODE=compare -DA=<dir> -DB=<dir>
 #               the two run directories hold the same results (as in resume; used by
 #               tools/soak_resume.sh)
@@ -45,6 +47,18 @@ function(strip_wall in out)  # drops the last (wall_seconds) column
   set(${out} "${s}" PARENT_SCOPE)
 endfunction()
 
+# The columns of episodes.csv that do not depend on the arithmetic: algorithm, seed,
+# episode, env_steps and updates, a line per row.
+function(counts csv out)
+  string(REPLACE "\n" ";" lines "${csv}")
+  set(s "")
+  foreach(line ${lines})
+    string(REPLACE "," ";" f "${line}")
+    list(GET f 0 1 2 3 13 c)
+    string(APPEND s "${c}\n")
+  endforeach()
+  set(${out} "${s}" PARENT_SCOPE)
+endfunction()
 
 # Runs EXE with `args` (and optional environment assignments `env`), into rc/stdout/stderr.
 function(run_tp rc_var err_var)
@@ -403,7 +417,50 @@ elseif(MODE STREQUAL "old_checkpoint")
   if(NOT rc EQUAL 0 OR NOT err MATCHES "resumed after episode")
     message(FATAL_ERROR "--resume from the earlier commit's checkpoints failed or resumed nothing (${rc}):\n${err}")
   endif()
-  expect_same_results("${REF}/full" "${OUT}/interrupted" "--resume from the earlier commit's checkpoints")
+  # Bit for bit only where this build computes what the recording's did: -march=native code
+  # differs between CPUs of one architecture (an AMD and an Intel AVX-512 machine give other
+  # PGGPM rows from the same sources), so the same flags' uninterrupted run says which.
+  run_tp(rc err ARGS ${r} --jobs 2 --out "${OUT}/here")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the uninterrupted run of the recorded flags failed (${rc}):\n${err}")
+  endif()
+  file(READ "${REF}/full/episodes.csv" recorded)
+  file(READ "${OUT}/here/episodes.csv" here)
+  strip_wall("${recorded}" recorded)
+  strip_wall("${here}" here)
+  if(recorded STREQUAL here)
+    expect_same_results("${REF}/full" "${OUT}/interrupted" "--resume from the earlier commit's checkpoints")
+  else()
+    # Elsewhere: the checkpointed rows are kept as recorded, and the resumed runs have the
+    # recorded episodes, steps and updates (tests/io/test_record_fixtures.cpp checks that
+    # these checkpoints' every field loads, on any machine).
+    file(READ "${OUT}/interrupted/episodes.csv" resumed)
+    strip_wall("${resumed}" resumed)
+    file(GLOB kept "${REF}/interrupted/runs/*-seed0.csv")
+    foreach(csv ${kept})
+      get_filename_component(algo "${csv}" NAME)
+      string(REPLACE "-seed0.csv" "" algo "${algo}")
+      file(STRINGS "${csv}" lines)
+      list(LENGTH lines n)
+      math(EXPR n "${n} - 1")  # the episodes in the checkpoint: a row each, after the header
+      foreach(episode RANGE 1 ${n})
+        string(REGEX MATCH "\n${algo},0,${episode},[^\n]*\n" row "\n${recorded}")
+        string(FIND "${resumed}" "${row}" at)
+        if(row STREQUAL "" OR at EQUAL -1)
+          message(FATAL_ERROR "--resume from the earlier commit's checkpoints: ${algo}'s episode ${episode} is not "
+                              "the recorded row")
+        endif()
+      endforeach()
+    endforeach()
+    counts("${recorded}" want)
+    counts("${resumed}" got)
+    if(NOT want STREQUAL got)
+      message(FATAL_ERROR "--resume from the earlier commit's checkpoints: episodes, steps or updates differ from "
+                          "the recording's:\n${got}\nagainst\n${want}")
+    endif()
+    message(STATUS "this machine's arithmetic is not the recording's (-march=native): the checkpointed rows and "
+                   "the counts compared, not every value")
+  endif()
 elseif(MODE STREQUAL "compare")
   expect_same_results("${A}" "${B}" "${A} against ${B}")
 elseif(MODE STREQUAL "directory")
