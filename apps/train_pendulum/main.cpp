@@ -67,21 +67,14 @@ const Registered kEnvironments[] = {
     {experiment::kLunarLanderDefaults, tp::train_lunar_lander, nullptr, "LunarLanderContinuous-v3"},
     {experiment::kMountainCarDefaults, tp::train_mountain_car, nullptr, "MountainCarContinuous-v0"},
 };
-
-/// "pendulum or lunar_lander": the registered names.
-std::string known_envs() {
-  std::string out;
-  const std::size_t n = std::size(kEnvironments);
-  for (std::size_t i = 0; i < n; ++i)
-    out += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + kEnvironments[i].defaults.name;
-  return out;
-}
+static_assert(std::size(kEnvironments) == std::size(experiment::kEnvDefaults), "an environment without its training");
 
 /// The environment asked for: --env on the command line, else the JSON config's "env",
 /// else the first registered. (Settings' defaults depend on it, so it is known before
 /// binding; an unreadable config file is reported later by the binder.)
 std::string requested_env(int argc, char** argv) {
-  if (const auto env = pggpm::apps::find_config_path(argc, argv, "--env", "a value: " + known_envs())) return *env;
+  if (const auto env = pggpm::apps::find_config_path(argc, argv, "--env", "a value: " + experiment::env_names()))
+    return *env;
   if (const auto path = pggpm::apps::find_config_path(argc, argv)) {
     try {
       const nlohmann::json j = nlohmann::json::parse(pggpm::io::read_file(*path, std::size_t{1} << 20));
@@ -104,8 +97,8 @@ int train(int argc, char** argv) {
   for (const Registered& r : kEnvironments)
     if (env == r.defaults.name) reg = &r;
   if (!reg) {
-    std::fprintf(stderr, "train_pendulum: invalid configuration: env must be %s (got '%s')\n", known_envs().c_str(),
-                 experiment::detail::excerpt(env).c_str());
+    std::fprintf(stderr, "train_pendulum: invalid configuration: env must be %s (got '%s')\n",
+                 experiment::env_names().c_str(), experiment::detail::excerpt(env).c_str());
     return pggpm::apps::kExitBadInput;
   }
   Settings s(reg->defaults);

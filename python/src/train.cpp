@@ -29,15 +29,7 @@ const Registered kEnvironments[] = {
     {experiment::kLunarLanderDefaults, train_lunar_lander},
     {experiment::kMountainCarDefaults, train_mountain_car},
 };
-
-/// "pendulum, lunar_lander or mountain_car": the registered names.
-std::string known_envs() {
-  std::string out;
-  const std::size_t n = std::size(kEnvironments);
-  for (std::size_t i = 0; i < n; ++i)
-    out += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + kEnvironments[i].defaults.name;
-  return out;
-}
+static_assert(std::size(kEnvironments) == std::size(experiment::kEnvDefaults), "an environment without its training");
 
 /// The configuration's "env" (default: the first registered), read before binding because
 /// the defaults of every other key depend on it.
@@ -55,7 +47,7 @@ const Registered& requested_env(const std::string& config_json) {
   for (const Registered& r : kEnvironments)
     if (env == r.defaults.name) return r;
   throw nb::value_error(("config key 'env': unknown environment '" + experiment::detail::excerpt(env) + "' (expected " +
-                         known_envs() + ")")
+                         experiment::env_names() + ")")
                             .c_str());
 }
 

@@ -34,6 +34,11 @@ def rows(directory):
     return [[cell for i, cell in enumerate(row) if i != drop] for row in table]
 
 
+def pggpm_rows(directory):
+    """rows() of the PGGPM runs only (with the header)."""
+    return [row for row in rows(directory) if row[0] in ("algorithm", "pggpm")]
+
+
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("train") / "py"
@@ -89,8 +94,7 @@ def test_a_run_stopped_by_the_callable_resumes_to_the_same_rows(trained, tmp_pat
     assert not (stopped / "episodes.csv").exists()
     assert (stopped / "checkpoints/pggpm-seed0.ckpt").is_file()
     pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, resume=True, progress=False)
-    pggpm_rows = [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
-    assert rows(stopped) == pggpm_rows
+    assert rows(stopped) == pggpm_rows(out)
 
 
 @pytest.fixture
@@ -125,7 +129,7 @@ def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_p
         pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 1/2"))
     assert (stopped / "checkpoints/pggpm-seed0.ckpt").is_file()
     pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, resume=True, progress=False)
-    assert rows(stopped) == [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
+    assert rows(stopped) == pggpm_rows(out)
 
 
 def test_ctrl_c_after_the_last_episode_says_the_outputs_are_complete(trained, tmp_path, ctrl_c_after):
@@ -136,7 +140,7 @@ def test_ctrl_c_after_the_last_episode_says_the_outputs_are_complete(trained, tm
         pggpm.train(config, out=late, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 2/2"))
     assert not (late / "checkpoints/pggpm-seed0.ckpt").exists()
     assert (late / "policies/pggpm-seed0.pggpm").is_file()
-    assert rows(late) == [row for row in rows(out) if row[0] in ("algorithm", "pggpm")]
+    assert rows(late) == pggpm_rows(out)
 
 
 def test_defaults_and_infinities_round_trip(tmp_path):

@@ -7,6 +7,7 @@
 // experiment::run() takes. Also read by the JSON-config fuzz target (fuzz/fuzz_json_config.cpp).
 
 #include <Eigen/Core>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,11 +47,23 @@ inline constexpr EnvDefaults kLunarLanderDefaults{"lunar_lander", rl::lunar_land
 inline constexpr EnvDefaults kMountainCarDefaults{"mountain_car", rl::mountain_car_config,  "0-4", 1000000,
                                                   100000,         rl::kMountainCarThreshold};
 
-/// The defaults of the environment named `name` (one of the three above), or null.
+/// The environments above, the pendulum first (the default of every front end).
+inline constexpr const EnvDefaults* kEnvDefaults[] = {&kPendulumDefaults, &kLunarLanderDefaults, &kMountainCarDefaults};
+
+/// The defaults of the environment named `name` (one of kEnvDefaults), or null.
 inline const EnvDefaults* find_env_defaults(const std::string& name) {
-  for (const EnvDefaults* d : {&kPendulumDefaults, &kLunarLanderDefaults, &kMountainCarDefaults})
+  for (const EnvDefaults* d : kEnvDefaults)
     if (name == d->name) return d;
   return nullptr;
+}
+
+/// "pendulum, lunar_lander or mountain_car": kEnvDefaults' names, for messages.
+inline std::string env_names() {
+  std::string out;
+  const std::size_t n = std::size(kEnvDefaults);
+  for (std::size_t i = 0; i < n; ++i)
+    out += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + kEnvDefaults[i]->name;
+  return out;
 }
 
 /// What one invocation runs. Defaults = the no-flag command on the environment of
