@@ -121,26 +121,23 @@ def ctrl_c_after():
     signal.signal(signal.SIGINT, previous)
 
 
-def test_ctrl_c_checkpoints_and_resume_continues_to_the_same_rows(trained, tmp_path, ctrl_c_after):
+@pytest.mark.parametrize("line, says, checkpointed",
+                         [("ep 1/2", "resume=True", True), ("ep 2/2", "is complete", False)],
+                         ids=["during the run", "after its last episode"])
+def test_ctrl_c_checkpoints_or_says_the_outputs_are_complete(trained, tmp_path, ctrl_c_after, line, says,
+                                                              checkpointed):
+    # During the run: it stops after its episode, checkpoints, and resume=True continues to
+    # the rows of an uninterrupted run. After its last episode: it has finished, and says so.
     out, _, _ = trained
     config = dict(CONFIG, algo="pggpm")
-    stopped = tmp_path / "interrupted"
-    with pytest.raises(KeyboardInterrupt, match="resume=True"):
-        pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 1/2"))
-    assert (stopped / "checkpoints/pggpm-seed0.ckpt").is_file()
-    pggpm.train(config, out=stopped, jobs=1, checkpoint_every=1, resume=True, progress=False)
-    assert rows(stopped) == pggpm_rows(out)
-
-
-def test_ctrl_c_after_the_last_episode_says_the_outputs_are_complete(trained, tmp_path, ctrl_c_after):
-    out, _, _ = trained
-    config = dict(CONFIG, algo="pggpm")
-    late = tmp_path / "late"
-    with pytest.raises(KeyboardInterrupt, match="is complete"):
-        pggpm.train(config, out=late, jobs=1, checkpoint_every=1, progress=ctrl_c_after("ep 2/2"))
-    assert not (late / "checkpoints/pggpm-seed0.ckpt").exists()
-    assert (late / "policies/pggpm-seed0.pggpm").is_file()
-    assert rows(late) == pggpm_rows(out)
+    run = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt, match=says):
+        pggpm.train(config, out=run, jobs=1, checkpoint_every=1, progress=ctrl_c_after(line))
+    assert (run / "checkpoints/pggpm-seed0.ckpt").is_file() == checkpointed
+    assert (run / "policies/pggpm-seed0.pggpm").is_file() == (not checkpointed)
+    if checkpointed:
+        pggpm.train(config, out=run, jobs=1, checkpoint_every=1, resume=True, progress=False)
+    assert rows(run) == pggpm_rows(out)
 
 
 def test_defaults_and_infinities_round_trip(tmp_path):
